@@ -90,7 +90,27 @@ void finishStep(double t, double dt, const StewartControllerInput& in,
   out.omega = computeAdaptationSignal(in.Y_q, in.qdot, tanh_for_adaptation, adaptation);
   const ParameterBox box = adaptation.box();
   out.phihat_dot = computeProjectedRate(state.phihat, out.omega, box);
-  state.phihat = stepProjectedEuler(state.phihat, out.omega, box, dt);
+  const StewartParamVector next = stepProjectedEuler(state.phihat, out.omega, box, dt);
+
+  // Projection statistics (observe only; `next` is what stepProjectedEuler returned).
+  const StewartParamVector euler = state.phihat + dt * out.phihat_dot;  // before the clamp
+  for (int i = 0; i < 3; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    out.projection_froze[ui] = out.phihat_dot[i] != out.omega[i];
+    out.projection_clamped[ui] = euler[i] < adaptation.phi_lo[i] || euler[i] > adaptation.phi_hi[i];
+    if (out.projection_froze[ui]) ++state.projection_freeze_count[ui];
+    if (out.projection_clamped[ui]) ++state.projection_clamp_count[ui];
+    if (out.projection_froze[ui] || out.projection_clamped[ui]) {
+      ++state.projection_count[ui];
+      if (std::isnan(state.first_projection_t[ui])) state.first_projection_t[ui] = t;
+      state.max_abs_omega_projected[i] = std::max(state.max_abs_omega_projected[i], std::abs(out.omega[i]));
+    }
+  }
+  // The unprojected law (20), integrated alongside by the same explicit Euler.
+  state.phihat_raw += dt * out.omega;
+  state.phihat_raw_min = state.phihat_raw_min.cwiseMin(state.phihat_raw);
+  state.phihat_raw_max = state.phihat_raw_max.cwiseMax(state.phihat_raw);
+  state.phihat = next;
 
   ++state.steps;
   state.last_t = t;
@@ -99,6 +119,9 @@ void finishStep(double t, double dt, const StewartControllerInput& in,
 void resetState(const StewartAdaptiveLawParams& adaptation, StewartControllerState& state) {
   state = StewartControllerState{};
   state.phihat = adaptation.phihat0;
+  state.phihat_raw = adaptation.phihat0;
+  state.phihat_raw_min = adaptation.phihat0;
+  state.phihat_raw_max = adaptation.phihat0;
 }
 
 // ---- JSON helpers ---------------------------------------------------------------------

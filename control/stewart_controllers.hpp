@@ -64,6 +64,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
@@ -169,17 +170,44 @@ struct StewartControllerOutput {
   StewartParamVector phihat = StewartParamVector::Zero();      ///< estimate used in this step's F
   StewartParamVector omega = StewartParamVector::Zero();       ///< Omega (20) at this step
   StewartParamVector phihat_dot = StewartParamVector::Zero();  ///< proj{Omega} (21)
+  /// Projection (21) acted on parameter i this step: froze it (at a bound, Omega_i outward,
+  /// proj{Omega_i} = 0 != Omega_i) or clamped its Euler step back onto the bound.
+  std::array<bool, 3> projection_froze{};
+  std::array<bool, 3> projection_clamped{};
   double condition_number_J_L = 0.0;  ///< 2-norm condition number of J_L_q
 };
 
-/// Controller state: the estimate and saturation statistics.
+/// Controller state: the estimate, saturation and projection statistics. The statistics
+/// only observe: the estimate and tau are computed exactly as without them.
 struct StewartControllerState {
+  static constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  ///< "never happened"
   StewartParamVector phihat = StewartParamVector::Zero();  ///< estimate for the NEXT step
   std::int64_t steps = 0;                   ///< step() calls completed
   std::array<std::int64_t, 6> saturation_count{};  ///< steps in which leg i was clamped
   std::int64_t steps_with_saturation = 0;   ///< steps in which any leg was clamped
   double max_abs_tau_unsaturated = 0.0;     ///< max_i,t |tau_unsaturated_i| so far [N]
   double last_t = 0.0;                      ///< t of the last step
+
+  // ---- projection (21), per parameter [platform, upper leg, lower leg] ----
+  /// Steps in which (21) froze phihat_i (at a bound with Omega_i pointing outward).
+  std::array<std::int64_t, 3> projection_freeze_count{};
+  /// Steps in which the explicit Euler step overshot a bound and was clamped onto it
+  /// (projection.hpp: the discrete counterpart of (21) for a step from inside the box).
+  std::array<std::int64_t, 3> projection_clamp_count{};
+  /// Steps in which either of the two acted on phihat_i.
+  std::array<std::int64_t, 3> projection_count{};
+  /// t of the first step in which the projection acted on phihat_i [s]; NaN: never.
+  std::array<double, 3> first_projection_t{kNever, kNever, kNever};
+  /// Largest |Omega_i| (20) over the steps in which the projection acted on i [kg/s]
+  /// (0 if it never acted): how hard the raw law pushed against the bound.
+  StewartParamVector max_abs_omega_projected = StewartParamVector::Zero();
+  /// The unprojected law: phihat0 + sum_k dt Omega(t_k), explicit Euler on (20) without
+  /// (21) and without the clamp, with Omega taken along THIS run's trajectory (which the
+  /// projected estimate drove). Not a run without projection: it measures how far the raw
+  /// law (20) would have taken each estimate, i.e. what the projection removed [kg].
+  StewartParamVector phihat_raw = StewartParamVector::Zero();
+  StewartParamVector phihat_raw_min = StewartParamVector::Zero();  ///< min over the run of phihat_raw [kg]
+  StewartParamVector phihat_raw_max = StewartParamVector::Zero();  ///< max over the run of phihat_raw [kg]
 };
 
 /// Terminal converging adaptive controller (17), (19)-(21).

@@ -5,7 +5,9 @@
 // recognisable. The Lyapunov test differentiates V of (24) numerically along the closed
 // loop of a decoupled toy plant and compares with the phitilde-free derivative.
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -312,6 +314,70 @@ TEST(AdaptiveLaw, ProjectionInsideTheController) {
     c.step(0.02 + k, 1.0, in);
   }
   EXPECT_EQ(c.state().phihat, p.adaptation.phi_hi);
+}
+
+// The projection counters and the unprojected estimate observe the adaptive law without
+// changing it: phihat is exactly stepProjectedEuler's result, and the raw estimate is
+// phihat0 + sum dt Omega.
+TEST(AdaptiveLaw, ProjectionCountersAndRawEstimate) {
+  auto p = smallTcac();
+  p.adaptation.phihat0 = p.adaptation.phi_lo;  // [1, 1, 1], box [1, 5]^3
+  fc::TcacController c(p);
+  EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{0, 0, 0}));
+  EXPECT_TRUE(std::isnan(c.state().first_projection_t[0]));
+  EXPECT_EQ(c.state().phihat_raw, p.adaptation.phi_lo);
+  auto in = restInput();
+  in.Y_q.setOnes();
+  const double dt = 0.01;
+  // Outward at the lower bound: (21) freezes every parameter, three steps.
+  in.q = StewartVector6::Constant(kLn2);  // Omega = -Gamma 1.8 = [-1.8, -3.6, -7.2]
+  StewartParamVector raw = p.adaptation.phi_lo;
+  for (int k = 0; k < 3; ++k) {
+    const StewartParamVector before = c.state().phihat;
+    const auto out = c.step(0.5 + dt * k, dt, in);
+    EXPECT_EQ(c.state().phihat, StewartParamVector(fc::stepProjectedEuler(before, out.omega, p.adaptation.box(), dt)));
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(out.projection_froze[static_cast<std::size_t>(i)]);
+      EXPECT_FALSE(out.projection_clamped[static_cast<std::size_t>(i)]);
+    }
+    raw += dt * out.omega;
+  }
+  const auto& s = c.state();
+  EXPECT_EQ(s.phihat, p.adaptation.phi_lo);  // held at the bound
+  EXPECT_EQ(s.projection_freeze_count, (std::array<std::int64_t, 3>{3, 3, 3}));
+  EXPECT_EQ(s.projection_clamp_count, (std::array<std::int64_t, 3>{0, 0, 0}));
+  EXPECT_EQ(s.projection_count, (std::array<std::int64_t, 3>{3, 3, 3}));
+  EXPECT_EQ(s.first_projection_t[0], 0.5);
+  EXPECT_TRUE(s.max_abs_omega_projected.isApprox(1.8 * StewartParamVector(1.0, 2.0, 4.0), 1e-14));
+  // The raw law would have gone below the bound by 3 dt |Omega|.
+  EXPECT_TRUE(s.phihat_raw.isApprox(raw, 1e-15));
+  EXPECT_TRUE(s.phihat_raw.isApprox(p.adaptation.phi_lo - 3 * dt * 1.8 * StewartParamVector(1.0, 2.0, 4.0), 1e-14));
+  EXPECT_EQ(s.phihat_raw_min, s.phihat_raw);
+  EXPECT_EQ(s.phihat_raw_max, p.adaptation.phi_lo);
+
+  // Inward: released, the projection does not act.
+  in.q = StewartVector6::Constant(-kLn2);  // Omega = +[1.8, 3.6, 7.2]
+  auto out = c.step(1.0, dt, in);
+  EXPECT_EQ(out.phihat_dot, out.omega);
+  EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{3, 3, 3}));
+  // A step of 1.2 s from inside (phihat = [1.018, 1.036, 1.072]) overshoots the upper
+  // bound 5 for parameters 1 and 2 (1.036 + 4.32, 1.072 + 8.64) but not for 0
+  // (1.018 + 2.16): those two are clamped.
+  const StewartParamVector before = c.state().phihat;
+  out = c.step(1.01, 1.2, in);
+  EXPECT_EQ(c.state().phihat, StewartParamVector(fc::stepProjectedEuler(before, out.omega, p.adaptation.box(), 1.2)));
+  EXPECT_FALSE(out.projection_clamped[0]);
+  EXPECT_TRUE(out.projection_clamped[1]);
+  EXPECT_TRUE(out.projection_clamped[2]);
+  EXPECT_FALSE(out.projection_froze[1]);  // the step started inside: (21) itself did not act
+  EXPECT_EQ(c.state().projection_clamp_count, (std::array<std::int64_t, 3>{0, 1, 1}));
+  EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{3, 4, 4}));
+  EXPECT_EQ(c.state().phihat[2], p.adaptation.phi_hi[2]);
+  EXPECT_GT(c.state().phihat_raw_max[2], p.adaptation.phi_hi[2]);  // raw law beyond the upper bound
+  c.reset();
+  EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{0, 0, 0}));
+  EXPECT_EQ(c.state().phihat_raw, p.adaptation.phi_lo);
+  EXPECT_TRUE(std::isnan(c.state().first_projection_t[2]));
 }
 
 // Lyapunov function (24) for the decoupled toy plant M = m I, C = 0, J_L = I, Y constant.
