@@ -28,7 +28,7 @@ struct Setting {
   int iterations;
   double erp;
   double max_impulse;
-  bool projection;
+  engine::LoopProjection projection;
 };
 
 double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
@@ -59,7 +59,7 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
     const auto out = ctrl.step(world.time(), wc.dt, {st.q, st.qd, qd, kin.J_L_q, Y});
     model.addLegForces(out.tau);
     world.step();
-    loop = std::max(loop, s.projection ? model.projectLegsOntoPlatform() : model.loopClosureError());
+    loop = std::max(loop, model.projectLoops(s.projection).position_error_before);
   }
   return loop;
 }
@@ -67,7 +67,8 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
 void BM_StewartScenarioStep(benchmark::State& state) {
   const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
   const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
-                  static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9), state.range(4) != 0};
+                  static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9),
+                  static_cast<engine::LoopProjection>(state.range(4))};
   constexpr int kSteps = 500;
   double loop = 0.0;
   for (auto _ : state) loop = std::max(loop, runOnce(g, s, kSteps));
@@ -75,15 +76,16 @@ void BM_StewartScenarioStep(benchmark::State& state) {
   state.counters["loop_error_max"] = loop;
   state.SetLabel(engine::toString(s.solver) + " it=" + std::to_string(s.iterations) + " erp=" + std::to_string(s.erp).substr(0, 3) +
                  " max_impulse=" + (state.range(3) == 0 ? "100(Bullet default)" : "1e9") +
-                 (s.projection ? " +projection" : ""));
+                 " projection=" + engine::toString(s.projection));
 }
 
 constexpr int kSI = static_cast<int>(engine::ConstraintSolverType::kSequentialImpulse);
 constexpr int kMLCP = static_cast<int>(engine::ConstraintSolverType::kMlcpDantzig);
 
 // (solver, iterations, erp x 10, max impulse: 0 = Bullet's 100 N s, 1 = 1e9 N s,
-//  projection: 1 = legs projected onto the platform after each step; the counter is then
-//  the drift one Bullet step leaves, before projection)
+//  projection: 0 none, 1 positions, 2 positions and velocities, both in the mass metric
+//  (engine/loop_closure.hpp); the counter is the drift one Bullet step leaves, before
+//  projection)
 BENCHMARK(BM_StewartScenarioStep)
     ->Args({kSI, 10, 2, 1, 0})
     ->Args({kSI, 10, 8, 1, 0})
@@ -94,9 +96,10 @@ BENCHMARK(BM_StewartScenarioStep)
     ->Args({kSI, 10, 8, 0, 0})
     ->Args({kMLCP, 10, 2, 1, 0})
     ->Args({kMLCP, 10, 8, 1, 0})
-    ->Args({kSI, 10, 8, 1, 1})
     ->Args({kSI, 5, 8, 1, 1})
-    ->Args({kMLCP, 10, 8, 1, 1})
+    ->Args({kSI, 10, 8, 1, 2})
+    ->Args({kSI, 5, 8, 1, 2})
+    ->Args({kMLCP, 10, 8, 1, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "engine/errors.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyPoint2Point.h>
 
 #include <cmath>
@@ -131,6 +132,26 @@ MultiBody buildPlatform(const StewartGeometry& g, World& world, const StewartMod
   return MultiBody(raw, std::move(links), {}, {});
 }
 
+// The six spherical platform joints as loop constraints: the tip of each upper part
+// (c_upper above its COM) and the attachment point p_PT_i (in the platform COM frame,
+// p_PT_i - p_PC).
+std::vector<LoopPointConstraint> platformJoints(const StewartGeometry& g, std::vector<MultiBody>& legs,
+                                                MultiBody& platform) {
+  std::vector<LoopPointConstraint> c;
+  for (int i = 0; i < 6; ++i) {
+    LoopPointConstraint p;
+    p.name = "leg" + std::to_string(i + 1) + "_platform_joint";
+    p.body_a = &legs[static_cast<std::size_t>(i)].bullet();
+    p.link_a = kUpper;
+    p.pivot_a = Eigen::Vector3d(0, 0, g.leg_upper.com_from_joint);
+    p.body_b = &platform.bullet();
+    p.link_b = -1;
+    p.pivot_b = g.p_PT.col(i) - g.p_PC;
+    c.push_back(p);
+  }
+  return c;
+}
+
 }  // namespace
 
 StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const StewartModelOptions& options)
@@ -138,6 +159,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
       R_W_leg0_(legFrames(geometry)),
       legs_(buildLegs(geometry_, R_W_leg0_, world, options)),
       platform_(buildPlatform(geometry_, world, options)),
+      loops_(platformJoints(geometry_, legs_, platform_)),
       enforce_leg_limits_(options.enforce_leg_limits) {
   if (!(options.cross_mass > 0.0) || !(options.cross_inertia > 0.0))
     throw ModelError("stewart: universal-joint cross mass and inertia must be positive");
@@ -148,16 +170,20 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
                  Eigen::Isometry3d::Identity(), {0.35, 0.35, 0.38, 1.0}, "base"};
   base_visuals_.push_back(plate);
   setTaskState(options.q_initial, StewartVector6::Zero());
-  // Spherical joints at the platform: tip of each upper part (c_upper above its COM)
-  // to the attachment point p_PT_i (in the platform COM frame, p_PT_i - p_PC).
-  for (int i = 0; i < 6; ++i) {
-    const btVector3 pivot_upper(0, 0, geometry_.leg_upper.com_from_joint);
-    const btVector3 pivot_platform = toBt(Eigen::Vector3d(geometry_.p_PT.col(i) - geometry_.p_PC));
-    world.addConstraint(std::make_unique<btMultiBodyPoint2Point>(&legs_[static_cast<std::size_t>(i)].bullet(), kUpper,
-                                                                 &platform_.bullet(), -1,
-                                                                 pivot_upper, pivot_platform));
+  // Spherical joints at the platform, solved by Bullet every step; the same joints
+  // define the projection (loops_).
+  for (const auto& c : loops_.constraints())
+    world.addConstraint(std::make_unique<btMultiBodyPoint2Point>(c.body_a, c.link_a, c.body_b, c.link_b,
+                                                                 toBt(c.pivot_a), toBt(c.pivot_b)));
+  if (options.leg_stroke_limits) {
+    for (auto& leg : legs_)
+      world.addConstraint(std::make_unique<btMultiBodyJointLimitConstraint>(&leg.bullet(), kUpper,
+                                                                            geometry_.leg_length_min,
+                                                                            geometry_.leg_length_max));
   }
 }
+
+LoopProjectionReport StewartModel::projectLoops(LoopProjection mode) { return loops_.project(mode); }
 
 void StewartModel::setTaskState(const StewartVector6& q, const StewartVector6& qd) {
   control::StewartKinematicsData data;
@@ -202,7 +228,7 @@ void StewartModel::setLegTip(int i, const Eigen::Vector3d& p_WT, const Eigen::Ve
   legs_[static_cast<std::size_t>(i)].setState(Eigen::Vector3d(t(0), t(1), L), J.fullPivLu().solve(v_WT));
 }
 
-double StewartModel::projectLegsOntoPlatform() {
+double StewartModel::projectLegsKinematically() {
   const double before = loopClosureError();
   const btMultiBody& p = platform_.bullet();
   const Eigen::Isometry3d X_WC = toEigen(p.getBaseWorldTransform());

@@ -16,6 +16,7 @@
 
 #include "control/stewart_geometry.hpp"
 #include "engine/geometry.hpp"
+#include "engine/loop_closure.hpp"
 #include "engine/multibody.hpp"
 #include "engine/world.hpp"
 
@@ -43,6 +44,10 @@ struct StewartModelOptions {
   bool enforce_leg_limits = true;
   /// Home-pose offset q at which the chain is assembled (the paper's q(0) for a run).
   control::StewartVector6 q_initial = control::StewartVector6::Zero();
+  /// Leg stroke: give each prismatic leg joint Bullet joint limits at the geometry's
+  /// [leg_length_min, leg_length_max] (btMultiBodyJointLimitConstraint, unilateral).
+  /// Off by default: the paper's model has no stroke limits.
+  bool leg_stroke_limits = false;
 };
 
 /// Measured platform state in the paper's task coordinates.
@@ -71,14 +76,19 @@ class StewartModel {
   [[nodiscard]] control::StewartVector6 legRates() const;
   /// Largest distance [m] between an upper-leg tip and its platform attachment point.
   [[nodiscard]] double loopClosureError() const;
-  /// Coordinate projection onto the closed-chain manifold: each leg's joints are re-solved
-  /// from the platform pose (inverse kinematics of its U-P chain) and its joint rates from
-  /// the platform twist, so every tip sits on its attachment point and moves with it.
-  /// Bullet's constraint solver keeps the loops closed to first order in dt only (its
-  /// Baumgarte term corrects drift one step late); this removes the drift a step leaves.
-  /// The platform, which carries almost all of the mass, is not moved.
+  /// Projection onto the closed-chain manifold in the mass metric of the whole system
+  /// (platform and legs together; engine/loop_closure.hpp explains why this metric keeps
+  /// the physics). kNone only measures.
+  /// @throws LoopClosureError when the chain has come apart or the loops are degenerate.
+  LoopProjectionReport projectLoops(LoopProjection mode);
+  /// The generic loop closure of the six spherical platform joints.
+  [[nodiscard]] LoopClosure& loops() { return loops_; }
+  /// NOT PHYSICAL, kept only to measure what it does (docs/stewart.md): each leg's joints
+  /// re-solved from the platform pose and its rates overwritten from the platform twist,
+  /// with no reaction on the platform. This injects momentum every step and changes the
+  /// trajectory the motion converges to as dt shrinks.
   /// @return the loop-closure error [m] before the projection.
-  double projectLegsOntoPlatform();
+  double projectLegsKinematically();
   /// Adds leg forces [N] (positive extends the leg) for the next step.
   void addLegForces(const control::StewartVector6& tau);
   /// Puts the chain at task pose q with task rates qd (legs consistent by inverse
@@ -100,6 +110,7 @@ class StewartModel {
   std::array<Eigen::Matrix3d, 6> R_W_leg0_;  // leg frame at zero joint angles, columns a1, a2, u0
   std::vector<MultiBody> legs_;
   MultiBody platform_;
+  LoopClosure loops_;
   std::vector<Geometry> base_visuals_;
   bool enforce_leg_limits_ = true;
 };

@@ -87,7 +87,7 @@ Json toJson(const StewartScenarioConfig& c) {
   j["solver_iterations"] = c.solver_iterations;
   j["erp"] = c.erp;
   j["max_applied_impulse"] = c.max_applied_impulse;
-  j["loop_projection"] = c.loop_projection;
+  j["loop_projection"] = engine::toString(c.loop_projection);
   j["loop_error_limit"] = c.loop_error_limit;
   j["divergence_limit"] = c.divergence_limit;
   j["condition_warning"] = c.condition_warning;
@@ -113,7 +113,6 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
     c.solver_iterations = j.at("solver_iterations").get<int>();
     c.erp = j.at("erp").get<double>();
     c.max_applied_impulse = j.at("max_applied_impulse").get<double>();
-    c.loop_projection = j.at("loop_projection").get<bool>();
     c.loop_error_limit = j.at("loop_error_limit").get<double>();
     c.divergence_limit = j.at("divergence_limit").get<double>();
     c.condition_warning = j.at("condition_warning").get<double>();
@@ -135,3 +134,4 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
 }
 
 }  // namespace fbsim::scenario
+    c.loop_projection = engine::parseLoopProjection(j.at("loop_projection").get<std::string>());

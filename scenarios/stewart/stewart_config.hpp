@@ -10,6 +10,7 @@
 
 #include "control/stewart_controllers.hpp"
 #include "engine/camera.hpp"
+#include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
 #include "scenarios/common/config.hpp"
 
@@ -56,11 +57,13 @@ struct StewartScenarioConfig {
   int solver_iterations = 5;
   double erp = 0.8;
   double max_applied_impulse = 1e9;  ///< [N s]; Bullet's default 100 N s cannot hold 1.2 t
-  /// CHOSEN: after every Bullet step, project the legs onto the platform pose and twist
-  /// (StewartModel::projectLegsOntoPlatform). Bullet alone closes the loops to first order
-  /// in dt, which leaves ~1e-4 m per step in the paper's fast motion at dt = 1 ms
-  /// (docs/stewart.md); the drift before projection is still measured and reported.
-  bool loop_projection = true;
+  /// CHOSEN from the measurements in docs/stewart.md: after every Bullet step, project
+  /// positions and velocities of platform and legs together onto the closed-chain
+  /// manifold in the mass metric of the whole system (engine/loop_closure.hpp), which
+  /// completes the solver's impulse instead of overriding it. "none" leaves Bullet's
+  /// solver alone, "positions" projects positions only. The drift a Bullet step leaves
+  /// before the projection is measured and reported.
+  engine::LoopProjection loop_projection = engine::LoopProjection::kPositionsAndVelocities;
   /// CHOSEN: a run is stopped (and reported as stopped) when the loop-closure error
   /// exceeds this [m] (the target is 1e-6 m; 1e-3 m means the chain has come apart), when
   /// |q - qd| exceeds divergence_limit in any axis, when the platform centre goes below the

@@ -219,7 +219,14 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
       csv.row(row);
     }
     world.step();
-    const double drift = config.loop_projection ? model.projectLegsOntoPlatform() : model.loopClosureError();
+    double drift = 0.0;
+    try {
+      drift = model.projectLoops(config.loop_projection).position_error_before;
+    } catch (const engine::LoopClosureError& err) {
+      stop_reason = std::string("the closed chain came apart: ") + err.what();
+      stopped_at = world.time();
+      break;
+    }
     max_drift = std::max(max_drift, drift);
     if (show_progress) progress.update(world.time(), k + 1);
   }
@@ -308,7 +315,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
       "projection";
   loop_j["max_m"] = roundForOutput(max_loop);
   loop_j["bullet_step_max_m"] = roundForOutput(max_drift);
-  loop_j["projection"] = config.loop_projection;
+  loop_j["projection"] = engine::toString(config.loop_projection);
   loop_j["target_m"] = 1e-6;
   loop_j["below_target"] = max_loop < 1e-6;
   loop_j["bullet_step_below_target"] = max_drift < 1e-6;

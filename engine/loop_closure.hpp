@@ -1,0 +1,145 @@
+#pragma once
+// Loop closure of closed kinematic chains made of Bullet multibodies joined by
+// point-to-point (spherical) constraints: the constraint residual, its Jacobian from
+// Bullet's own kinematics, and the projection of positions and velocities onto the
+// constraint manifold in the metric of the mass matrix of the whole system.
+//
+// Why the mass metric. Bullet's step solves the constraint rows at the velocity level
+// (J(q_n) v_{n+1} = -erp phi / dt) and then integrates positions, so after a step the
+// loops are open by O(dt^2) and the velocities violate J(q_{n+1}) v = 0 by O(dt); with a
+// solver that has not converged, both are larger. A projection that removes these errors
+// must not change the motion the constraint forces would have produced. With the whole
+// system's mass matrix M (every body's joint-space inertia, bases included) and the
+// stacked constraint Jacobian J,
+//   velocities:  v+ = v - M^-1 J^T (J M^-1 J^T)^-1 J v
+// is exactly the change a perfectly inelastic constraint impulse lambda makes
+// (M dv = J^T lambda): linear and angular momentum are exchanged between the bodies as
+// the constraint would exchange them, and since the solver's own impulse solves the same
+// equations, the projection completes an unconverged solve instead of overriding it.
+// Positions are moved by Gauss-Newton steps of the same form,
+//   dx = -M^-1 J^T (J M^-1 J^T)^-1 phi(x),
+// so a position error left by unconverged impulses (dx = dt M^-1 J^T dlambda) is removed
+// exactly to first order, and no body is displaced by a push that had no reaction.
+// (Overwriting some bodies' velocities from the others', as a kinematic "legs follow
+// the platform" projection does, injects momentum every step; its sum over a run does
+// not shrink with dt and changes the trajectory the run converges to.)
+//
+// Conventions (Bullet's multi-DOF layout, per body): velocity vector
+// [omega_W (3), v_W of the base COM (3), joint rates], generalized forces likewise
+// [torque (3), force (3), joint efforts]; fixed-base bodies contribute their joint
+// coordinates only. Only bodies whose joints are 1-DOF (revolute, prismatic) or fixed are
+// supported.
+
+#include "engine/multibody.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+class btMultiBody;
+
+namespace fbsim::engine {
+
+/// Which projection runs after each Bullet step.
+enum class LoopProjection {
+  kNone = 0,                ///< none: Bullet's solver and Baumgarte term alone
+  kPositions = 1,           ///< positions only, mass metric (velocities left as the solver made them)
+  kPositionsAndVelocities = 2,  ///< positions, then velocities, both in the mass metric (default)
+};
+
+/// Parses "none" / "positions" / "positions_and_velocities".
+/// @throws std::invalid_argument naming the accepted values otherwise.
+LoopProjection parseLoopProjection(const std::string& name);
+std::string toString(LoopProjection mode);
+
+/// A spherical joint closing a loop: the point `pivot_a` of link `link_a` of `body_a`
+/// coincides with the point `pivot_b` of link `link_b` of `body_b`. Pivots are given in
+/// Bullet's COM frame of the link (the frame btMultiBodyPoint2Point takes); link -1 is
+/// the base. `name` appears in error messages.
+struct LoopPointConstraint {
+  std::string name;
+  btMultiBody* body_a = nullptr;
+  int link_a = -1;
+  Eigen::Vector3d pivot_a = Eigen::Vector3d::Zero();
+  btMultiBody* body_b = nullptr;
+  int link_b = -1;
+  Eigen::Vector3d pivot_b = Eigen::Vector3d::Zero();
+};
+
+struct LoopProjectionOptions {
+  double position_tolerance = 1e-13;  ///< [m] stop the Newton iteration below this residual
+  int max_iterations = 8;             ///< Gauss-Newton iterations on the positions
+  /// Refuse a step whose residual before projection exceeds this [m]: the chain has come
+  /// apart and a projection would teleport bodies rather than correct drift.
+  double max_correctable_error = 1e-2;
+};
+
+/// What one projection did.
+struct LoopProjectionReport {
+  double position_error_before = 0.0;  ///< [m] largest pivot distance before
+  double position_error_after = 0.0;   ///< [m] after the position iterations (= before for kNone)
+  double velocity_error_before = 0.0;  ///< [m/s] largest relative pivot velocity before
+  double velocity_error_after = 0.0;   ///< [m/s] after (= before unless velocities are projected)
+  int iterations = 0;                  ///< position iterations used
+};
+
+/// Thrown when the constraint Jacobian is rank deficient (redundant or degenerate loops)
+/// or the chain cannot be brought back onto the manifold.
+class LoopClosureError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class LoopClosure {
+ public:
+  /// @throws std::invalid_argument when a constraint names no body, a link that does not
+  ///   exist, or a body with a multi-DOF joint.
+  explicit LoopClosure(std::vector<LoopPointConstraint> constraints, LoopProjectionOptions options = {});
+
+  [[nodiscard]] const std::vector<LoopPointConstraint>& constraints() const { return constraints_; }
+  /// Number of generalized velocities of the stacked system (bases of floating bodies
+  /// included, fixed bases excluded).
+  [[nodiscard]] int numVelocities() const { return n_; }
+
+  /// Largest distance [m] between the two pivots of a constraint.
+  [[nodiscard]] double positionError() const;
+  /// Largest relative velocity [m/s] of the two pivots of a constraint.
+  [[nodiscard]] double velocityError() const;
+
+  /// Residual phi (3K): pivot_a - pivot_b in world, constraint by constraint.
+  [[nodiscard]] Eigen::VectorXd residual() const;
+  /// Stacked constraint Jacobian J (3K x n) with J v = d(phi)/dt, from Bullet's
+  /// fillContactJacobianMultiDof at the current positions.
+  [[nodiscard]] Eigen::MatrixXd jacobian() const;
+  /// The stacked generalized velocity v (n).
+  [[nodiscard]] Eigen::VectorXd velocities() const;
+  /// M^-1 J^T (n x 3K) from Bullet's articulated-body algorithm at the current positions
+  /// (the inertias are recomputed first).
+  [[nodiscard]] Eigen::MatrixXd inverseMassTimesJacobianT(const Eigen::MatrixXd& J);
+  /// Moves positions (and, for kPositionsAndVelocities, velocities) onto the manifold.
+  /// Joint efforts and forces accumulated for the next step are kept.
+  /// @throws LoopClosureError when the residual exceeds max_correctable_error, J M^-1 J^T
+  ///   is singular, or the iteration does not reach the tolerance.
+  LoopProjectionReport project(LoopProjection mode);
+
+ private:
+  struct Body {
+    btMultiBody* body = nullptr;
+    int offset = 0;      // first index in the stacked vector
+    int bt_first = 0;    // first Bullet dof index used (0 floating, 6 fixed)
+    int size = 0;        // number of stacked entries
+  };
+  int bodyIndex(const btMultiBody* b) const;
+  void refreshInertias();
+  void applyPositionStep(const Eigen::VectorXd& dx);
+  void applyVelocityStep(const Eigen::VectorXd& dv);
+
+  std::vector<LoopPointConstraint> constraints_;
+  LoopProjectionOptions options_;
+  std::vector<Body> bodies_;
+  std::vector<std::pair<int, int>> constraint_bodies_;  // body indices of a and b
+  int n_ = 0;
+};
+
+}  // namespace fbsim::engine
