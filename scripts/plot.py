@@ -4,10 +4,19 @@
     /usr/bin/python3 scripts/plot.py SCENARIO OUTPUT_DIR [--figures DIR] [--cases a,b] [--list]
 
 OUTPUT_DIR holds one subfolder per case or controller, each with a data.csv whose first
-row names the columns (a folder that itself holds data.csv is a single case). Every
-figure puts the compared cases together: one subplot per matched column, one line per
-case, the desired value (when the figure names one) dashed in black. Figures go to
-OUTPUT_DIR/figures/<name>.png unless --figures says otherwise.
+row names the columns (a folder that itself holds data.csv is a single case). One more
+level is understood too: OUTPUT_DIR/<group>/<case>/data.csv (the Stewart scenario's gain
+sets, e.g. table1/tcac and scaled/tcac); the case is then called "<group>/<case>" and the
+groups are drawn side by side, one column of subplots per group. Every figure puts the
+compared cases together: one subplot per matched column, one line per case (the same
+colour for the same case name in every group), the desired value (when the figure names
+one) dashed in black. Figures go to OUTPUT_DIR/figures/<name>.png unless --figures says
+otherwise.
+
+A "deviation" figure draws, for every case NAME_impulse whose case NAME is in the same
+group, |column(NAME_impulse) - column(NAME)| on a log scale: what the impulse changed,
+against the run without it. The band and the impulse start are read from
+OUTPUT_DIR/comparison.json (recovery_band, impulse.t_on_s) when it is there.
 
 Each scenario's figures are a small table (FIGURES below): file name, the columns to
 draw as shell-style patterns ("q[0-9]" matches q1, q2; exact names match themselves),
@@ -21,6 +30,7 @@ Runs with /usr/bin/python3 and Debian's python3-matplotlib (Agg backend, no disp
 import argparse
 import csv
 import fnmatch
+import json
 import math
 import os
 import sys
@@ -34,7 +44,8 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 # name: output file stem; columns: patterns of the plotted columns; ylabel: quantity
 # [unit]; reference: patterns of the desired values, the i-th matched reference goes with
 # the i-th matched column ("" for none); title: figure title; layout: "split" (one
-# subplot per column) or "overlay" (all columns in one axes, for scalars and norms).
+# subplot per column), "overlay" (all columns in one axes, for scalars and norms) or
+# "deviation" (see the module docstring).
 Figure = namedtuple("Figure", "name columns ylabel reference title layout")
 
 
@@ -81,6 +92,9 @@ FIGURES = {
             "mass estimates phihat (platform, upper leg, lower leg)"),
         fig("loop_error", "loop_error", "loop-closure error [m]", layout="overlay"),
         fig("jacobian_condition", "cond_J", "condition number of J [-]", layout="overlay"),
+        fig("impulse_deviation", "X Y Z beta gamma delta", "|e_imp - e_noimp| [m, rad]",
+            title="impulse: deviation from the same controller's run without it (band dotted)",
+            layout="deviation"),
     ],
 }
 
@@ -112,15 +126,26 @@ def read_csv(path):
 
 
 def find_cases(output_dir, only=None):
-    """[(case name, data.csv path)], sorted by name."""
+    """[(case name, data.csv path)], sorted by name; groups (one level deeper) in the order
+    of comparison.json's gain_sets when it lists them (as the scenario ran them), else by name."""
     if os.path.isfile(os.path.join(output_dir, "data.csv")):
         cases = [(os.path.basename(os.path.normpath(output_dir)), os.path.join(output_dir, "data.csv"))]
     else:
         cases = []
+        groups = []
         for entry in sorted(os.listdir(output_dir)):
-            path = os.path.join(output_dir, entry, "data.csv")
+            folder = os.path.join(output_dir, entry)
+            path = os.path.join(folder, "data.csv")
             if os.path.isfile(path):
                 cases.append((entry, path))
+            elif os.path.isdir(folder):
+                inner = [(entry + "/" + sub, os.path.join(folder, sub, "data.csv"))
+                         for sub in sorted(os.listdir(folder))
+                         if os.path.isfile(os.path.join(folder, sub, "data.csv"))]
+                if inner:
+                    groups.append((group_order(output_dir, entry), inner))
+        for _, inner in sorted(groups, key=lambda g: g[0]):
+            cases.extend(inner)
     if only:
         wanted = set(only)
         missing = wanted - {c for c, _ in cases}
@@ -128,6 +153,44 @@ def find_cases(output_dir, only=None):
             warn("case '%s' has no data.csv in %s" % (m, output_dir))
         cases = [(c, p) for c, p in cases if c in wanted]
     return cases
+
+
+def group_order(output_dir, group):
+    """Sort key of a group: its position in comparison.json's gain_sets when that file
+    lists it (the order the scenario ran the sets), else after those, by name."""
+    order = read_comparison(output_dir).get("gain_sets", {})
+    names = list(order) if isinstance(order, dict) else []
+    return (names.index(group) if group in names else len(names), group)
+
+
+_COMPARISON = {}
+
+
+def read_comparison(output_dir):
+    """OUTPUT_DIR/comparison.json as a dict ({} when absent or unreadable)."""
+    if output_dir not in _COMPARISON:
+        try:
+            with open(os.path.join(output_dir, "comparison.json")) as f:
+                _COMPARISON[output_dir] = json.load(f)
+        except (OSError, ValueError):
+            _COMPARISON[output_dir] = {}
+    return _COMPARISON[output_dir]
+
+
+def group_of(case):
+    return case.split("/", 1)[0] if "/" in case else ""
+
+
+def run_of(case):
+    return case.split("/", 1)[1] if "/" in case else case
+
+
+def unique(items):
+    out = []
+    for i in items:
+        if i not in out:
+            out.append(i)
+    return out
 
 
 def match_columns(patterns, names):
@@ -145,8 +208,10 @@ def decimate(xs, ys):
     return xs[::step], ys[::step]
 
 
-def draw_figure(figure, cases, data, out_dir, fmt):
+def draw_figure(figure, cases, data, out_dir, fmt, output_dir=""):
     """Draws one figure; returns the file written or None if its columns are absent."""
+    if figure.layout == "deviation":
+        return draw_deviation(figure, cases, data, out_dir, fmt, output_dir)
     per_case = {}
     for case, _ in cases:
         columns = data[case]
@@ -171,38 +236,45 @@ def draw_figure(figure, cases, data, out_dir, fmt):
             if n not in names:
                 names.append(n)
     panels = [[n] for n in names] if figure.layout == "split" else [names]
+    groups = unique(group_of(c) for c, _ in cases if c in per_case)
+    runs = unique(run_of(c) for c, _ in cases)  # one colour per case name, in every group
 
-    rows = len(panels)
-    fig_, axes = plt.subplots(rows, 1, sharex=True, figsize=(8.0, 1.2 + 2.0 * rows), squeeze=False)
+    rows, cols = len(panels), len(groups)
+    fig_, axes = plt.subplots(rows, cols, sharex=True, figsize=(8.0 if cols == 1 else 6.0 * cols, 1.2 + 2.0 * rows),
+                              squeeze=False)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     styles = ["-", "--", ":", "-."]
-    for r, panel in enumerate(panels):
-        ax = axes[r][0]
-        for c, (case, _) in enumerate(cases):
-            if case not in per_case:
-                continue
-            columns = data[case]
-            t = columns[TIME_COLUMN]
-            for k, name in enumerate(panel):
-                if name not in columns:
-                    continue
-                label = case if len(panel) == 1 else "%s: %s" % (case, name)
-                linestyle = "-" if len(panel) == 1 else styles[k % len(styles)]
-                ax.plot(*decimate(t, columns[name]), color=colours[c % len(colours)], linestyle=linestyle,
-                        linewidth=1.2, label=label)
-        # Desired values: the i-th matched reference pairs with the i-th column; drawn
-        # once, from the first case that has it.
-        if figure.reference:
-            for name in panel:
-                ref = reference_for(figure, name, names, per_case, data)
-                if ref is not None:
-                    t, values, ref_name = ref
-                    ax.plot(*decimate(t, values), color="black", linestyle="--", linewidth=1.0,
-                            label="%s (desired)" % ref_name)
-        ax.set_ylabel(figure.ylabel if len(panel) > 1 else "%s\n%s" % (panel[0], figure.ylabel))
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
-    axes[-1][0].set_xlabel(TIME_LABEL)
+    for g, group in enumerate(groups):
+        in_group = [c for c, _ in cases if c in per_case and group_of(c) == group]
+        for r, panel in enumerate(panels):
+            ax = axes[r][g]
+            for case in in_group:
+                columns = data[case]
+                t = columns[TIME_COLUMN]
+                colour = colours[runs.index(run_of(case)) % len(colours)]
+                for k, name in enumerate(panel):
+                    if name not in columns:
+                        continue
+                    label = run_of(case) if len(panel) == 1 else "%s: %s" % (run_of(case), name)
+                    linestyle = "-" if len(panel) == 1 else styles[k % len(styles)]
+                    ax.plot(*decimate(t, columns[name]), color=colour, linestyle=linestyle, linewidth=1.2,
+                            label=label)
+            # Desired values: the i-th matched reference pairs with the i-th column; drawn
+            # once, from the first case of the group that has it.
+            if figure.reference:
+                for name in panel:
+                    ref = reference_for(figure, name, names, in_group, data)
+                    if ref is not None:
+                        t, values, ref_name = ref
+                        ax.plot(*decimate(t, values), color="black", linestyle="--", linewidth=1.0,
+                                label="%s (desired)" % ref_name)
+            if g == 0:
+                ax.set_ylabel(figure.ylabel if len(panel) > 1 else "%s\n%s" % (panel[0], figure.ylabel))
+            if r == 0 and group:
+                ax.set_title(group)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best", fontsize="small")
+        axes[-1][g].set_xlabel(TIME_LABEL)
     fig_.suptitle(figure.title)
     fig_.tight_layout()
     path = os.path.join(out_dir, "%s.%s" % (figure.name, fmt))
@@ -211,9 +283,70 @@ def draw_figure(figure, cases, data, out_dir, fmt):
     return path
 
 
-def reference_for(figure, name, names, per_case, data):
+def draw_deviation(figure, cases, data, out_dir, fmt, output_dir):
+    """|column(NAME_impulse) - column(NAME)| per column, NAME and NAME_impulse in one group."""
+    names_in = {c for c, _ in cases}
+    pairs = []  # (group, case with the impulse, case without)
+    for case, _ in cases:
+        if run_of(case).endswith("_impulse") and case[: -len("_impulse")] in names_in:
+            base = case[: -len("_impulse")]
+            if TIME_COLUMN in data[case] and TIME_COLUMN in data[base]:
+                pairs.append((group_of(case), case, base))
+    if not pairs:
+        warn("figure '%s' skipped: no pair of cases NAME, NAME_impulse" % figure.name)
+        return None
+    names = [n for n in match_columns(figure.columns, list(data[pairs[0][1]]))
+             if all(n in data[p[1]] and n in data[p[2]] for p in pairs)]
+    if not names:
+        warn("figure '%s' skipped: no case has columns %s" % (figure.name, " ".join(figure.columns)))
+        return None
+    comparison = read_comparison(output_dir) if output_dir else {}
+    band = comparison.get("recovery_band", {})
+    t_on = comparison.get("impulse", {}).get("t_on_s")
+    groups = unique(p[0] for p in pairs)
+    runs = unique(run_of(p[2]) for p in pairs)
+    rows, cols = len(names), len(groups)
+    fig_, axes = plt.subplots(rows, cols, sharex=True, figsize=(8.0 if cols == 1 else 6.0 * cols, 1.2 + 2.0 * rows),
+                              squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for g, group in enumerate(groups):
+        for r, name in enumerate(names):
+            ax = axes[r][g]
+            drawn = False
+            for _, imp, base in (p for p in pairs if p[0] == group):
+                n = min(len(data[imp][name]), len(data[base][name]))
+                t = data[base][TIME_COLUMN][:n]
+                d = [abs(a - b) for a, b in zip(data[imp][name][:n], data[base][name][:n])]
+                d = [v if v > 0 else math.nan for v in d]  # log scale: zero is "no deviation"
+                if any(not math.isnan(v) for v in d):
+                    ax.plot(*decimate(t, d), color=colours[runs.index(run_of(base)) % len(colours)],
+                            linewidth=1.2, label=run_of(base))
+                    drawn = True
+            if drawn:
+                ax.set_yscale("log")
+            limit = band.get("position_m" if name in ("X", "Y", "Z") else "angle_rad")
+            if limit:
+                ax.axhline(limit, color="black", linestyle=":", linewidth=1.0, label="band %g" % limit)
+            if t_on is not None:
+                ax.axvline(t_on, color="grey", linestyle="--", linewidth=0.8)
+            if g == 0:
+                ax.set_ylabel("%s\n%s" % (name, figure.ylabel))
+            if r == 0 and group:
+                ax.set_title(group)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best", fontsize="small")
+        axes[-1][g].set_xlabel(TIME_LABEL)
+    fig_.suptitle(figure.title)
+    fig_.tight_layout()
+    path = os.path.join(out_dir, "%s.%s" % (figure.name, fmt))
+    fig_.savefig(path, dpi=120)
+    plt.close(fig_)
+    return path
+
+
+def reference_for(figure, name, names, in_group, data):
     index = names.index(name)
-    for case in per_case:
+    for case in in_group:
         columns = data[case]
         refs = match_columns(figure.reference, list(columns))
         if index < len(refs):
@@ -224,9 +357,10 @@ def reference_for(figure, name, names, per_case, data):
 def main(argv):
     parser = argparse.ArgumentParser(description="Draw a scenario's figures from its CSV files.")
     parser.add_argument("scenario", help="one of: " + ", ".join(sorted(FIGURES)))
-    parser.add_argument("output_dir", nargs="?", help="folder with one subfolder per case, each with data.csv")
+    parser.add_argument("output_dir", nargs="?",
+                        help="folder with one subfolder per case (or per group of cases), each with data.csv")
     parser.add_argument("--figures", help="where to write the figures (default OUTPUT_DIR/figures)")
-    parser.add_argument("--cases", help="comma-separated case folders to draw (default: all)")
+    parser.add_argument("--cases", help="comma-separated case folders to draw, e.g. scaled/tcac (default: all)")
     parser.add_argument("--format", default="png", choices=["png", "pdf", "svg"], help="file format (png)")
     parser.add_argument("--list", action="store_true", help="print the scenario's figure table and exit")
     args = parser.parse_args(argv)
@@ -250,7 +384,8 @@ def main(argv):
     data = {case: read_csv(path) for case, path in cases}
     out_dir = args.figures or os.path.join(args.output_dir, "figures")
     os.makedirs(out_dir, exist_ok=True)
-    written = [p for p in (draw_figure(f, cases, data, out_dir, args.format) for f in FIGURES[args.scenario]) if p]
+    written = [p for p in (draw_figure(f, cases, data, out_dir, args.format, args.output_dir)
+                           for f in FIGURES[args.scenario]) if p]
     for p in written:
         print(p)
     if not written:

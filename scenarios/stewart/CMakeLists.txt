@@ -1,5 +1,5 @@
 # Paper 002: the Stewart platform under TCAC and the AC baseline (scripts/run.sh's main job).
-add_library(fbsim_stewart_scenario STATIC stewart_config.cpp stewart_run.cpp)
+add_library(fbsim_stewart_scenario STATIC stewart_config.cpp stewart_recovery.cpp stewart_run.cpp)
 target_link_libraries(fbsim_stewart_scenario PUBLIC fbsim_scenario)
 target_compile_definitions(fbsim_stewart_scenario PUBLIC FBSIM_ASSETS_DIR="${FBSIM_ASSETS_DIR}")
 fbsim_target_warnings(fbsim_stewart_scenario)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 
 namespace fbsim::scenario {
 namespace {
@@ -27,7 +28,127 @@ void requireVector6(const std::vector<double>& v, const std::string& key) {
   for (double x : v) require(std::isfinite(x), key, "be finite", x);
 }
 
+constexpr const char* kGainSetsKey = "gain_set_overrides";
+
+bool validSetName(const std::string& name) {
+  if (name.empty()) return false;
+  for (char ch : name)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-')) return false;
+  return true;
+}
+
+// The override `over` (a partial TcacParams / AcParams object) applied on top of `base`.
+template <class Params>
+Params applyOverride(const Params& base, const Json& over, const std::string& key) {
+  Params p = base;
+  try {
+    from_json(nlohmann::json::parse(over.dump()), p);  // only the keys present; validates
+  } catch (const std::exception& e) {
+    throw ConfigError("config: '" + key + "': " + e.what());
+  }
+  return p;
+}
+
+// Free merge under gain_set_overrides: objects key by key, null removes, anything else replaces.
+void mergeFree(Json& target, const Json& patch) {
+  if (!patch.is_object() || !target.is_object()) {
+    target = patch;
+    return;
+  }
+  for (auto it = patch.begin(); it != patch.end(); ++it) {
+    if (it.value().is_null()) {
+      target.erase(it.key());
+    } else if (target.contains(it.key()) && target[it.key()].is_object() && it.value().is_object()) {
+      mergeFree(target[it.key()], it.value());
+    } else {
+      target[it.key()] = it.value();
+    }
+  }
+}
+
+// Merges `overrides` into `config`: gain_set_overrides freely, the rest by mergeConfig's rules.
+void mergeStewart(Json& config, Json overrides, const std::string& where) {
+  if (!overrides.is_object()) throw ConfigError(where + ": the config must be a JSON object");
+  if (overrides.contains(kGainSetsKey)) {
+    const Json patch = overrides[kGainSetsKey];
+    if (!patch.is_object())
+      throw ConfigError(where + ": '" + std::string(kGainSetsKey) + "' must be an object {name: {tcac, ac}}");
+    mergeFree(config[kGainSetsKey], patch);
+    overrides.erase(kGainSetsKey);
+  }
+  config = mergeConfig(config, overrides, where);
+}
+
 }  // namespace
+
+std::vector<StewartGainSet> defaultStewartGainSets() {
+  StewartGainSet table1;
+  table1.name = "table1";
+  table1.note = "Table 1 of the paper, unchanged (the base tcac / ac)";
+  StewartGainSet scaled;
+  scaled.name = "scaled";
+  scaled.note =
+      "CHOSEN, not in the paper: Table 1 with the proportional gains / 10 and every ratio kept (TCAC L_P1 = L_P2 = "
+      "1e5 N, AC L_P = 2e5 N = L_P1 + L_P2); with Table 1's gains the Bullet platform does not settle "
+      "(docs/stewart.md)";
+  const std::vector<double> tenth_tcac(6, 1e5), tenth_ac(6, 2e5);  // [N]
+  scaled.tcac = {{"L_P1", tenth_tcac}, {"L_P2", tenth_tcac}};
+  scaled.ac = {{"L_P", tenth_ac}};
+  return {table1, scaled};
+}
+
+const StewartGainSet& StewartScenarioConfig::gainSet(const std::string& name) const {
+  for (const auto& g : gain_set_overrides)
+    if (g.name == name) return g;
+  std::ostringstream known;
+  for (const auto& g : gain_set_overrides) known << (known.tellp() > 0 ? ", " : "") << g.name;
+  throw ConfigError("config: gain set '" + name + "' is not defined in '" + kGainSetsKey + "' (defined: " +
+                    known.str() + ")");
+}
+
+control::TcacParams StewartScenarioConfig::tcacParams(const std::string& gain_set) const {
+  return applyOverride(tcac, gainSet(gain_set).tcac, std::string(kGainSetsKey) + "." + gain_set + ".tcac");
+}
+
+control::AcParams StewartScenarioConfig::acParams(const std::string& gain_set) const {
+  return applyOverride(ac, gainSet(gain_set).ac, std::string(kGainSetsKey) + "." + gain_set + ".ac");
+}
+
+Json resolveStewartConfig(const std::filesystem::path& file, const std::vector<std::string>& settings) {
+  Json config = toJson(StewartScenarioConfig{});
+  if (!file.empty()) mergeStewart(config, loadJsonFile(file), file.string());
+  for (const auto& assignment : settings) {
+    const auto eq = assignment.find('=');
+    const std::string key = eq == std::string::npos ? assignment : assignment.substr(0, eq);
+    if (key != kGainSetsKey && key.rfind(std::string(kGainSetsKey) + ".", 0) != 0) {
+      applySetting(config, assignment);  // the common rules
+      continue;
+    }
+    if (eq == std::string::npos) throw ConfigError("--set '" + assignment + "': expected KEY=VALUE");
+    Json value;
+    try {
+      value = Json::parse(assignment.substr(eq + 1));
+    } catch (const nlohmann::json::parse_error&) {
+      value = assignment.substr(eq + 1);
+    }
+    // {"gain_set_overrides": {"a": {"b": value}}} from "gain_set_overrides.a.b".
+    std::vector<std::string> parts;
+    std::string rest = key;
+    for (std::size_t pos; (pos = rest.find('.')) != std::string::npos; rest = rest.substr(pos + 1))
+      parts.push_back(rest.substr(0, pos));
+    parts.push_back(rest);
+    for (const auto& part : parts)
+      if (part.empty()) throw ConfigError("--set " + key + ": empty key component");
+    Json patch = std::move(value);
+    for (auto it = parts.rbegin(); it != parts.rend(); ++it) {
+      Json wrap = Json::object();
+      wrap[*it] = std::move(patch);
+      patch = std::move(wrap);
+    }
+    mergeStewart(config, patch, "--set " + key);
+  }
+  return config;
+}
 
 engine::Camera StewartScenarioConfig::defaultCamera() {
   engine::Camera c;
@@ -45,6 +166,25 @@ void StewartScenarioConfig::validate() const {
   requireVector6(qd, "qd");
   require(gravity >= 0.0 && gravity < 100.0, "gravity", "be in [0, 100) m/s^2", gravity);
   if (runs.empty()) throw ConfigError("config: 'runs' must name at least one run");
+  if (gain_sets.empty()) throw ConfigError("config: 'gain_sets' must name at least one gain set");
+  {
+    std::set<std::string> names;
+    for (const auto& g : gain_set_overrides) {
+      if (!validSetName(g.name))
+        throw ConfigError(std::string("config: '") + kGainSetsKey + "': gain set name '" + g.name +
+                          "' must be letters, digits, '_' or '-' (it names a folder)");
+      if (!names.insert(g.name).second)
+        throw ConfigError(std::string("config: '") + kGainSetsKey + "': gain set '" + g.name + "' appears twice");
+      (void)tcacParams(g.name);  // every definition must resolve, also one that is not run
+      (void)acParams(g.name);
+    }
+    std::set<std::string> seen_sets;
+    for (const auto& name : gain_sets) {
+      if (names.count(name) == 0)
+        throw ConfigError("config: 'gain_sets': '" + name + "' is not defined in '" + kGainSetsKey + "'");
+      if (!seen_sets.insert(name).second) throw ConfigError("config: 'gain_sets': '" + name + "' appears twice");
+    }
+  }
   std::set<std::string> seen;
   for (const auto& r : runs) {
     if (r != "tcac" && r != "ac" && r != "tcac_impulse" && r != "ac_impulse")
@@ -62,6 +202,7 @@ void StewartScenarioConfig::validate() const {
   require(divergence_limit > 0.0, "divergence_limit", "be positive", divergence_limit);
   require(condition_warning >= 1.0, "condition_warning", "be >= 1", condition_warning);
   require(csv_stride >= 1, "csv_stride", "be >= 1", csv_stride);
+  recovery_band.validate("recovery_band");
   try {
     tcac.validate();
     ac.validate();
@@ -83,6 +224,11 @@ Json toJson(const StewartScenarioConfig& c) {
   j["impulse"] = {{"amplitude", c.impulse.amplitude}, {"t_on", c.impulse.t_on}, {"t_off", c.impulse.t_off}};
   j["tcac"] = toOrdered(c.tcac);
   j["ac"] = toOrdered(c.ac);
+  j["gain_sets"] = c.gain_sets;
+  Json sets = Json::object();
+  for (const auto& g : c.gain_set_overrides) sets[g.name] = {{"note", g.note}, {"tcac", g.tcac}, {"ac", g.ac}};
+  j[kGainSetsKey] = sets;
+  j["recovery_band"] = {{"position_m", c.recovery_band.position_m}, {"angle_rad", c.recovery_band.angle_rad}};
   j["solver"] = engine::toString(c.solver);
   j["solver_iterations"] = c.solver_iterations;
   j["erp"] = c.erp;
@@ -110,6 +256,9 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
     c.impulse.amplitude = j.at("impulse").at("amplitude").get<double>();
     c.impulse.t_on = j.at("impulse").at("t_on").get<double>();
     c.impulse.t_off = j.at("impulse").at("t_off").get<double>();
+    c.gain_sets = j.at("gain_sets").get<std::vector<std::string>>();
+    c.recovery_band.position_m = j.at("recovery_band").at("position_m").get<double>();
+    c.recovery_band.angle_rad = j.at("recovery_band").at("angle_rad").get<double>();
     c.solver_iterations = j.at("solver_iterations").get<int>();
     c.erp = j.at("erp").get<double>();
     c.max_applied_impulse = j.at("max_applied_impulse").get<double>();
@@ -123,15 +272,38 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
   }
   try {
     c.solver = engine::parseConstraintSolver(j.at("solver").get<std::string>());
+    c.loop_projection = engine::parseLoopProjection(j.at("loop_projection").get<std::string>());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("config: ") + e.what());
   }
   c.tcac = fromOrdered<control::TcacParams>(j.at("tcac"), "tcac");
   c.ac = fromOrdered<control::AcParams>(j.at("ac"), "ac");
   c.camera = fromOrdered<engine::Camera>(j.at("camera"), "camera");
+  c.gain_set_overrides.clear();
+  const Json& sets = j.at(kGainSetsKey);
+  if (!sets.is_object()) throw ConfigError(std::string("config: '") + kGainSetsKey + "' must be an object");
+  for (auto it = sets.begin(); it != sets.end(); ++it) {
+    const std::string key = std::string(kGainSetsKey) + "." + it.key();
+    if (!it.value().is_object()) throw ConfigError("config: '" + key + "' must be an object {note, tcac, ac}");
+    StewartGainSet g;
+    g.name = it.key();
+    for (auto f = it.value().begin(); f != it.value().end(); ++f) {
+      if (f.key() == "note") {
+        if (!f.value().is_string()) throw ConfigError("config: '" + key + ".note' must be a string");
+        g.note = f.value().get<std::string>();
+      } else if (f.key() == "tcac" || f.key() == "ac") {
+        if (!f.value().is_object())
+          throw ConfigError("config: '" + key + "." + f.key() + "' must be an object (an override of '" + f.key() +
+                            "')");
+        (f.key() == "tcac" ? g.tcac : g.ac) = f.value();
+      } else {
+        throw ConfigError("config: unknown key '" + key + "." + f.key() + "' (a gain set has note, tcac, ac)");
+      }
+    }
+    c.gain_set_overrides.push_back(std::move(g));
+  }
   c.validate();
   return c;
 }
 
 }  // namespace fbsim::scenario
-    c.loop_projection = engine::parseLoopProjection(j.at("loop_projection").get<std::string>());

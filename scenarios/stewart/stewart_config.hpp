@@ -13,6 +13,9 @@
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/stewart/stewart_recovery.hpp"
+
+#include <filesystem>
 
 #include <string>
 #include <vector>
@@ -26,6 +29,28 @@ struct StewartImpulse {
   double t_on = 0.4;       ///< [s]
   double t_off = 0.41;     ///< [s], the impulse acts for t_on <= t < t_off
 };
+
+/// One named set of controller gains: an override of the base `tcac` / `ac` parameters
+/// (keys as in the TcacParams / AcParams JSON, control/stewart_controllers.hpp; a gain
+/// diagonal may be one number s for s I). The runs of a set are named "<set>/<run>" (e.g.
+/// "table1/tcac") and write into <out>/<set>/<run>/; the paper's claims are checked per set.
+struct StewartGainSet {
+  std::string name;  ///< [A-Za-z0-9_-]+, used as a folder name
+  std::string note;  ///< why the set exists (kept in config.json)
+  Json tcac = Json::object();  ///< override of the base tcac parameters ({} = Table 1)
+  Json ac = Json::object();    ///< override of the base ac parameters
+};
+
+/// The default gain sets, Table 1's and the scaled one, side by side in one run:
+///   "table1": Table 1 unchanged (no override).
+///   "scaled": CHOSEN, not in the paper: the proportional gains of Table 1 divided by 10,
+///     every other gain and every ratio kept (TCAC L_P1 = L_P2 = 1e5 N, AC L_P = 2e5 N =
+///     L_P1 + L_P2, as Table 1 has 2e6 = 1e6 + 1e6). Why: with Table 1's gains the Bullet
+///     platform does not settle (proportional terms of 2e6 N against a damping term that
+///     saturates at L_D = 4.5e4 N throw it out of its workspace within a second, and the
+///     paper's own Conditions 1-2 are violated, docs/stewart.md); with the scaled gains
+///     it does, so the claims can be judged on a motion that converges.
+std::vector<StewartGainSet> defaultStewartGainSets();
 
 struct StewartScenarioConfig {
   /// CHOSEN: the geometry preset (assets/stewart/<name>.json). "mathworks" is the 6-6
@@ -42,14 +67,21 @@ struct StewartScenarioConfig {
   std::vector<double> qd{0.3, 0.2, 0.6, 0.2, 0.5, 1.0};
   /// Gravity [m/s^2] of the Bullet world and of the regressor Y(q) (3). CHOSEN: 9.81.
   double gravity = 9.81;
-  /// Which runs to make: controller "tcac" or "ac", with "_impulse" for the second run
-  /// of section 4. Default: all four.
+  /// Which runs to make in every gain set: controller "tcac" or "ac", with "_impulse" for
+  /// the second run of section 4. Default: all four.
   std::vector<std::string> runs{"tcac", "ac", "tcac_impulse", "ac_impulse"};
   StewartImpulse impulse;
-  /// TCAC (17), (19)-(21), Table 1; actuator bound 5e5 N (section 4).
+  /// Base parameters of every gain set. TCAC (17), (19)-(21), Table 1; actuator bound
+  /// 5e5 N (section 4).
   control::TcacParams tcac;
   /// AC (22), Table 1.
   control::AcParams ac;
+  /// Which gain sets to run, in this order (names from gain_set_overrides).
+  std::vector<std::string> gain_sets{"table1", "scaled"};
+  /// The gain sets by name, each an override of tcac / ac (defaultStewartGainSets()).
+  std::vector<StewartGainSet> gain_set_overrides = defaultStewartGainSets();
+  /// Band of the impulse recovery time (stewart_recovery.hpp): CHOSEN 1 mm / 1 mrad.
+  RecoveryBand recovery_band;
 
   /// Bullet's constraint solver for the six loop closures. CHOSEN from the measurements
   /// in docs/stewart.md (loop-closure error and speed per setting).
@@ -87,10 +119,25 @@ struct StewartScenarioConfig {
   static engine::Camera defaultCamera();
   /// @throws ConfigError naming the field.
   void validate() const;
+
+  /// The gain set called `name`. @throws ConfigError if there is none.
+  [[nodiscard]] const StewartGainSet& gainSet(const std::string& name) const;
+  /// The base tcac / ac parameters with the set's override applied (validated).
+  /// @throws ConfigError naming "gain_set_overrides.<name>.tcac" (or .ac) and the bad key.
+  [[nodiscard]] control::TcacParams tcacParams(const std::string& gain_set) const;
+  [[nodiscard]] control::AcParams acParams(const std::string& gain_set) const;
 };
 
 Json toJson(const StewartScenarioConfig& config);
 /// @throws ConfigError naming the field.
 StewartScenarioConfig stewartConfigFromJson(const Json& j);
+
+/// The defaults, then `file` (if not empty), then the `settings` ("a.b=VALUE"), as
+/// resolveConfig (scenarios/common/config.hpp) with one difference: under
+/// "gain_set_overrides" the keys are free (a new set, a new key in a set's override), objects
+/// merge key by key and a null removes a key; what is there is checked when the config is
+/// converted (stewartConfigFromJson), with the key named. Every other key must exist in the
+/// defaults and keep its type. @throws ConfigError.
+Json resolveStewartConfig(const std::filesystem::path& file, const std::vector<std::string>& settings);
 
 }  // namespace fbsim::scenario

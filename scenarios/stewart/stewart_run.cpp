@@ -8,8 +8,11 @@
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/progress.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 #include <variant>
@@ -44,7 +47,8 @@ std::optional<double> worstOf(const std::vector<std::optional<double>>& times) {
 // Both controllers share one step signature; this picks one by run name.
 class AnyController {
  public:
-  AnyController(const StewartScenarioConfig& c, bool tcac) : impl_(make(c, tcac)) {}
+  AnyController(const StewartScenarioConfig& c, const std::string& gain_set, bool tcac)
+      : impl_(make(c, gain_set, tcac)) {}
   control::StewartControllerOutput step(double t, double dt, const control::StewartControllerInput& in) {
     return std::visit([&](auto& c) { return c.step(t, dt, in); }, impl_);
   }
@@ -64,18 +68,23 @@ class AnyController {
 
  private:
   using Impl = std::variant<control::TcacController, control::AcController>;
-  static Impl make(const StewartScenarioConfig& c, bool tcac) {
-    if (tcac) return Impl(std::in_place_type<control::TcacController>, c.tcac);
-    return Impl(std::in_place_type<control::AcController>, c.ac);
+  static Impl make(const StewartScenarioConfig& c, const std::string& gain_set, bool tcac) {
+    if (tcac) return Impl(std::in_place_type<control::TcacController>, c.tcacParams(gain_set));
+    return Impl(std::in_place_type<control::AcController>, c.acParams(gain_set));
   }
   Impl impl_;
 };
 
 }  // namespace
 
-StewartRunResult runStewart(const StewartScenarioConfig& config, const std::string& run_name,
-                            const std::filesystem::path& out_dir, engine::FrameRecorder* recorder, bool show_progress) {
+StewartRunResult runStewart(const StewartScenarioConfig& config, const std::string& gain_set,
+                            const std::string& run_name, const std::filesystem::path& out_dir,
+                            engine::FrameRecorder* recorder, bool show_progress) {
   config.validate();
+  if (run_name != "tcac" && run_name != "ac" && run_name != "tcac_impulse" && run_name != "ac_impulse")
+    throw ConfigError("runStewart: unknown run '" + run_name + "' (tcac, ac, tcac_impulse, ac_impulse)");
+  (void)config.gainSet(gain_set);
+  const std::string full_name = gain_set + "/" + run_name;
   const bool tcac = run_name.rfind("tcac", 0) == 0;
   const bool with_impulse = run_name.find("_impulse") != std::string::npos;
   const auto geometry =
@@ -93,7 +102,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   mo.q_initial = toVector6(config.q0);
   mo.enforce_leg_limits = config.enforce_leg_limits;
   engine::StewartModel model(geometry, world, mo);
-  AnyController controller(config, tcac);
+  AnyController controller(config, gain_set, tcac);
 
   const StewartVector6 qd = toVector6(config.qd);
   const long n_steps = std::lround(config.t_end / config.dt);
@@ -115,7 +124,13 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   ts.reserve(static_cast<std::size_t>(n_steps + 1));
   errors.reserve(static_cast<std::size_t>(n_steps + 1));
   double max_drift = 0.0;  // loop-closure error right after each Bullet step, before any projection
-  double max_loop = 0.0, max_abs_tau = 0.0, max_abs_tau_cmd = 0.0;
+  double max_loop = 0.0;
+  // Leg forces [N]: commanded (J_L^-T F, before saturation), the controller's clamped
+  // output, and applied (clamped output + impulse: what Bullet receives).
+  double max_abs_tau_cmd = 0.0, max_abs_tau = 0.0, max_abs_tau_applied = 0.0, max_abs_tau_impulse = 0.0;
+  std::optional<double> first_cmd_above_limit;
+  std::array<std::optional<double>, 6> first_saturation;
+  const double tau_limit = controller.tauMax();
   double cond_min = INFINITY, cond_max = 0.0, cond_max_t = 0.0;
   double zeta_J = 0.0, zeta_Y = 0.0;
   double leg_min = INFINITY, leg_max = 0.0;
@@ -125,7 +140,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
 
   std::string stop_reason;  // empty: the run reached t_end
   double stopped_at = 0.0;
-  Progress progress(run_name, config.t_end);
+  Progress progress(full_name, config.t_end);
   control::StewartKinematicsData kin;
   StewartVector6 q_prev = mo.q_initial;
   std::vector<engine::PlacedGeometry> scene;
@@ -156,7 +171,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
       if (!why.str().empty()) {
         stop_reason = why.str();
         stopped_at = t;
-        if (k == 0) throw engine::SimulationError(run_name + ": " + stop_reason + " at t = 0");
+        if (k == 0) throw engine::SimulationError(full_name + ": " + stop_reason + " at t = 0");
         break;
       }
     }
@@ -199,11 +214,18 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     phihat_min = phihat_min.cwiseMin(out.phihat);
     phihat_max = phihat_max.cwiseMax(out.phihat);
     max_abs_tau = std::max(max_abs_tau, out.tau.cwiseAbs().maxCoeff());
-    max_abs_tau_cmd = std::max(max_abs_tau_cmd, out.tau_unsaturated.cwiseAbs().maxCoeff());
+    const double cmd = out.tau_unsaturated.cwiseAbs().maxCoeff();
+    max_abs_tau_cmd = std::max(max_abs_tau_cmd, cmd);
+    if (!first_cmd_above_limit && cmd > tau_limit * (1 + 1e-12)) first_cmd_above_limit = t;
+    for (std::size_t i = 0; i < 6; ++i)
+      if (out.saturated[i] && !first_saturation[i]) first_saturation[i] = t;
 
     StewartVector6 tau_applied = out.tau;
-    if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12)
+    if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12) {
       tau_applied.array() += config.impulse.amplitude;
+      max_abs_tau_impulse = std::max(max_abs_tau_impulse, tau_applied.cwiseAbs().maxCoeff());
+    }
+    max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
     model.addLegForces(tau_applied);
 
     if (k % config.csv_stride == 0) {
@@ -243,11 +265,12 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   const Eigen::VectorXd iae = computeIae(ts, E);
   const auto& st = controller.state();
   const auto& adapt = controller.adaptation();
-  const double tau_max = controller.tauMax();
+  const double tau_max = tau_limit;
   const double bound = controller.bound39(zeta_J, zeta_Y);
 
   Json summary;
-  summary["run"] = run_name;
+  summary["run"] = full_name;
+  summary["gain_set"] = gain_set;
   summary["controller"] = tcac ? "TCAC (17), (19)-(21)" : "AC (22), (19)-(21)";
   summary["impulse"] = with_impulse;
   summary["geometry"] = config.geometry;
@@ -276,21 +299,32 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   for (int a = 0; a < 6; ++a) iae_j[kAxes[a]] = roundForOutput(iae(a));
   summary["iae"] = iae_j;
   Json forces;
-  forces["max_abs_tau_N"] = roundForOutput(max_abs_tau);
-  forces["max_abs_tau_unsaturated_N"] = roundForOutput(max_abs_tau_cmd);
+  forces["definition"] =
+      "per leg force [N]: commanded = J_L^-T F before saturation (what the control law asks for, and what the "
+      "claim |tau| <= tau_max is judged on); controller_output = after the clamp to +-tau_max (within the limit by "
+      "construction); applied = controller_output + the impulse (what Bullet receives)";
   forces["actuator_limit_N"] = roundForOutput(tau_max);
-  forces["within_actuator_limit"] = max_abs_tau <= tau_max * (1 + 1e-12);
-  forces["steps_with_saturation"] = st.steps_with_saturation;
-  Json sat = Json::array();
-  for (auto c : st.saturation_count) sat.push_back(c);
-  forces["saturation_steps_per_leg"] = sat;
+  forces["commanded_max_abs_N"] = roundForOutput(max_abs_tau_cmd);
+  forces["commanded_within_actuator_limit"] = max_abs_tau_cmd <= tau_max * (1 + 1e-12);
+  forces["commanded_first_above_limit_s"] = optionalTime(first_cmd_above_limit);
+  forces["controller_output_max_abs_N"] = roundForOutput(max_abs_tau);
+  forces["applied_max_abs_N"] = roundForOutput(max_abs_tau_applied);
+  forces["applied_includes_impulse"] = with_impulse;
+  forces["applied_max_abs_during_impulse_N"] = with_impulse ? Json(roundForOutput(max_abs_tau_impulse)) : Json(nullptr);
+  Json sat;
+  sat["steps_any_leg"] = st.steps_with_saturation;
+  sat["steps_per_leg"] = st.saturation_count;
+  Json first_sat = Json::array();
+  for (const auto& f : first_saturation) first_sat.push_back(optionalTime(f));
+  sat["first_s_per_leg"] = first_sat;
+  sat["control_steps"] = st.steps;
+  forces["saturation"] = sat;
   forces["bound39_N"] = roundForOutput(bound);
   forces["bound39_zeta_J"] = roundForOutput(zeta_J);
   forces["bound39_zeta_Y"] = roundForOutput(zeta_Y);
   forces["bound39_note"] =
       "zeta_J = max ||J^-1||_inf and zeta_Y = max ||Y||_inf taken along this run's path, not over the workspace";
-  forces["max_abs_tau_within_bound39"] = max_abs_tau_cmd <= bound * (1 + 1e-12);
-  forces["impulse_added_after_saturation"] = with_impulse;
+  forces["commanded_within_bound39"] = max_abs_tau_cmd <= bound * (1 + 1e-12);
   summary["forces"] = forces;
   Json est;
   est["final"] = vectorJson(st.phihat);
@@ -307,6 +341,30 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
                               (phi_true.array() <= adapt.phi_hi.array()).all();
   est["within_bounds"] = (phihat_min.array() >= adapt.phi_lo.array() - 1e-9).all() &&
                          (phihat_max.array() <= adapt.phi_hi.array() + 1e-9).all();
+  // How the bounds were kept: projection (21) and the clamp of the Euler step
+  // (control/projection.hpp), per parameter [platform, upper leg, lower leg].
+  Json proj;
+  proj["definition"] =
+      "per parameter [platform, upper leg, lower leg]: steps in which (21) froze the estimate at a bound (Omega "
+      "outward) or the Euler step was clamped onto a bound; raw = phihat0 + sum dt Omega, the unprojected law (20) "
+      "integrated along this run's trajectory; excursion = how far raw went beyond [lower_bound, upper_bound] [kg]";
+  proj["steps"] = st.projection_count;
+  proj["freeze_steps"] = st.projection_freeze_count;
+  proj["clamp_steps"] = st.projection_clamp_count;
+  proj["control_steps"] = st.steps;
+  Json first_proj = Json::array();
+  for (double f : st.first_projection_t) first_proj.push_back(std::isnan(f) ? Json(nullptr) : Json(roundForOutput(f)));
+  proj["first_s"] = first_proj;
+  proj["max_abs_omega_when_acting_kg_per_s"] = vectorJson(st.max_abs_omega_projected);
+  proj["raw_final"] = vectorJson(st.phihat_raw);
+  proj["raw_min"] = vectorJson(st.phihat_raw_min);
+  proj["raw_max"] = vectorJson(st.phihat_raw_max);
+  const Eigen::Vector3d below = (adapt.phi_lo - st.phihat_raw_min).cwiseMax(0.0);
+  const Eigen::Vector3d above = (st.phihat_raw_max - adapt.phi_hi).cwiseMax(0.0);
+  proj["raw_excursion_below_lower_kg"] = vectorJson(below);
+  proj["raw_excursion_above_upper_kg"] = vectorJson(above);
+  proj["raw_within_bounds"] = below.maxCoeff() == 0.0 && above.maxCoeff() == 0.0;
+  est["projection"] = proj;
   summary["estimates"] = est;
   Json loop_j;
   loop_j["definition"] =
@@ -338,96 +396,336 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   legs["preset_range_m"] = {roundForOutput(geometry.leg_length_min), roundForOutput(geometry.leg_length_max)};
   legs["left_preset_range"] = leg_min < geometry.leg_length_min || leg_max > geometry.leg_length_max;
   summary["leg_lengths"] = legs;
-  // The one entry that differs between two runs of the same config (wall-clock speed).
-  summary["steps_per_second"] = wall > 0 ? std::round(static_cast<double>(k) / wall) : 0.0;
+  // No wall-clock numbers here (they go to timing.json): summary.json is the same bytes
+  // for the same config.
   writeJson(out_dir / "summary.json", summary);
 
   StewartRunResult result;
-  result.name = run_name;
+  result.gain_set = gain_set;
+  result.run = run_name;
+  result.name = full_name;
+  result.tcac = tcac;
+  result.impulse = with_impulse;
   result.summary = summary;
+  result.series.t = std::move(ts);
+  result.series.e = std::move(errors);
+  result.series.completed = stop_reason.empty();
+  result.series.stopped_at_s = stopped_at;
+  result.series.stop_reason = stop_reason;
   result.steps = k;
   result.wall_seconds = wall;
   result.steps_per_second = wall > 0 ? static_cast<double>(k) / wall : 0.0;
   return result;
 }
 
-Json compareStewartRuns(const std::vector<StewartRunResult>& runs) {
-  auto find = [&](const std::string& name) -> const Json* {
-    for (const auto& r : runs)
-      if (r.name == name) return &r.summary;
+namespace {
+
+const char* const kClaimConvergence = "TCAC converges faster than AC";
+const char* const kClaimRecovery = "TCAC recovers from the impulse better than AC";
+const char* const kClaimForce = "no commanded leg force exceeds the actuator bound (before saturation)";
+const char* const kClaimEstimates = "the estimates stay within their bounds";
+
+const char* claimDefinition(const std::string& claim) {
+  if (claim == kClaimConvergence)
+    return "tcac's time to 1 % of the initial error (every axis, convergence.to_1_percent_of_initial_error_s) is "
+           "shorter than ac's; a run that never gets there (or stopped) has no time";
+  if (claim == kClaimRecovery)
+    return "each controller's run with the impulse against its own run without, from t_on on: d = e_imp - e_noimp; "
+           "TCAC must be better on all three of: largest |d| (max over axes), IAE of d (sum over axes), time after "
+           "t_on until |d| is back within recovery_band for good (latest axis); a run with the impulse that stopped "
+           "did not recover; not measured when a run without the impulse stopped (no reference)";
+  if (claim == kClaimForce)
+    return "max over every run of the set, every step and leg of |tau_i| as COMMANDED (J_L^-T F, before the clamp) "
+           "<= tau_max; the clamped output is within the bound by construction and is not evidence";
+  if (claim == kClaimEstimates)
+    return "phihat within [phi_lo, phi_hi] at every step of every run of the set; this holds by construction of the "
+           "projection (21) and the clamp, so the evidence says how often they acted and how far the unprojected "
+           "law (20) went";
+  return "";
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string num(const Json& v) { return v.is_null() ? std::string("never") : num(v.get<double>()); }
+
+std::string triple(const Json& a) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + num(a[i]);
+  return s + "]";
+}
+
+double iaeSum(const Json& s) {
+  double sum = 0;
+  for (const auto& [k, v] : s["iae"].items()) sum += v.get<double>();
+  return sum;
+}
+
+std::optional<double> convTime(const Json& s) {
+  const auto& v = s["convergence"]["to_1_percent_of_initial_error_s"]["overall"];
+  return v.is_null() ? std::nullopt : std::optional<double>(v.get<double>());
+}
+
+Json runRow(const StewartRunResult& r) {
+  const Json& s = r.summary;
+  Json row;
+  row["run"] = r.name;
+  row["outcome"] = s["outcome"];
+  row["stopped_at_s"] = s["stopped_at_s"];
+  row["stop_reason"] = s["stop_reason"];
+  row["convergence_1pct_s"] = s["convergence"]["to_1_percent_of_initial_error_s"]["overall"];
+  row["convergence_1mm_1mrad_s"] = s["convergence"]["to_1mm_1mrad_s"]["overall"];
+  row["iae_sum"] = roundForOutput(iaeSum(s));
+  row["final_error_norm"] = s["final_error_norm"];
+  row["commanded_max_abs_tau_N"] = s["forces"]["commanded_max_abs_N"];
+  row["applied_max_abs_tau_N"] = s["forces"]["applied_max_abs_N"];
+  row["saturation_steps_any_leg"] = s["forces"]["saturation"]["steps_any_leg"];
+  row["projection_steps"] = s["estimates"]["projection"]["steps"];
+  row["loop_error_max_m"] = s["loop_closure"]["max_m"];
+  row["loop_error_bullet_step_max_m"] = s["loop_closure"]["bullet_step_max_m"];
+  row["cond_J_max"] = s["condition_number_J_L"]["max"];
+  return row;
+}
+
+Json claimJson(const std::string& text, const std::optional<bool>& holds, const std::string& evidence,
+               const Json& details = Json()) {
+  Json c;
+  c["claim"] = text;
+  c["holds"] = holds ? Json(*holds) : Json("not measured");
+  c["definition"] = claimDefinition(text);
+  c["evidence"] = evidence;
+  if (!details.is_null()) c["details"] = details;
+  return c;
+}
+
+// The claims of one gain set from its runs.
+Json compareGainSet(const StewartGainSet& set, const std::vector<const StewartRunResult*>& runs,
+                    const StewartScenarioConfig& config) {
+  auto find = [&](const std::string& run) -> const StewartRunResult* {
+    for (const auto* r : runs)
+      if (r->run == run) return r;
     return nullptr;
   };
-  auto convTime = [](const Json& s) -> std::optional<double> {
-    const auto& v = s["convergence"]["to_1_percent_of_initial_error_s"]["overall"];
-    return v.is_null() ? std::nullopt : std::optional<double>(v.get<double>());
-  };
-  auto iaeSum = [](const Json& s) {
-    double sum = 0;
-    for (const auto& [k, v] : s["iae"].items()) sum += v.get<double>();
-    return sum;
-  };
-  Json cmp;
-  Json table = Json::array();
-  for (const auto& r : runs) {
-    Json row;
-    row["run"] = r.name;
-    row["outcome"] = r.summary["outcome"];
-    row["stop_reason"] = r.summary["stop_reason"];
-    row["convergence_1pct_s"] = r.summary["convergence"]["to_1_percent_of_initial_error_s"]["overall"];
-    row["convergence_1mm_1mrad_s"] = r.summary["convergence"]["to_1mm_1mrad_s"]["overall"];
-    row["iae_sum"] = roundForOutput(iaeSum(r.summary));
-    row["final_error_norm"] = r.summary["final_error_norm"];
-    row["max_abs_tau_N"] = r.summary["forces"]["max_abs_tau_N"];
-    row["loop_error_max_m"] = r.summary["loop_closure"]["max_m"];
-    row["loop_error_bullet_step_max_m"] = r.summary["loop_closure"]["bullet_step_max_m"];
-    row["cond_J_max"] = r.summary["condition_number_J_L"]["max"];
-    table.push_back(row);
-  }
-  cmp["runs"] = table;
+  Json out;
+  out["note"] = set.note;
+  out["tcac_override"] = set.tcac;
+  out["ac_override"] = set.ac;
+  Json rows = Json::array();
+  for (const auto* r : runs) rows.push_back(runRow(*r));
+  out["runs"] = rows;
   Json claims = Json::array();
-  auto claim = [&](const std::string& text, std::optional<bool> holds, const std::string& evidence) {
-    Json c;
-    c["claim"] = text;
-    c["holds"] = holds ? Json(*holds) : Json("not measured");
-    c["evidence"] = evidence;
-    claims.push_back(c);
-  };
-  const Json* tc = find("tcac");
-  const Json* ac = find("ac");
+
+  // Convergence: 1 % of the initial error, tcac against ac.
+  const auto* tc = find("tcac");
+  const auto* ac = find("ac");
   if (tc && ac) {
-    const auto a = convTime(*tc), b = convTime(*ac);
+    const auto a = convTime(tc->summary), b = convTime(ac->summary);
     std::ostringstream ev;
-    ev << "1% convergence: TCAC " << (a ? std::to_string(*a) : "never") << " s, AC " << (b ? std::to_string(*b) : "never")
-       << " s; IAE sum TCAC " << iaeSum(*tc) << ", AC " << iaeSum(*ac);
-    if ((*tc)["outcome"] != "completed") ev << "; TCAC stopped: " << (*tc)["stop_reason"].get<std::string>();
-    if ((*ac)["outcome"] != "completed") ev << "; AC stopped: " << (*ac)["stop_reason"].get<std::string>();
-    claim("TCAC converges faster than AC", a && (!b || *a < *b), ev.str());
+    ev << "1% convergence: TCAC " << (a ? num(*a) + " s" : "never") << ", AC " << (b ? num(*b) + " s" : "never")
+       << "; IAE sum TCAC " << num(iaeSum(tc->summary)) << ", AC " << num(iaeSum(ac->summary));
+    for (const auto* r : {tc, ac})
+      if (!r->series.completed)
+        ev << "; " << r->name << " stopped at " << num(r->series.stopped_at_s) << " s: " << r->series.stop_reason;
+    claims.push_back(claimJson(kClaimConvergence, a && (!b || *a < *b), ev.str()));
   } else {
-    claim("TCAC converges faster than AC", std::nullopt, "needs runs tcac and ac");
+    claims.push_back(claimJson(kClaimConvergence, std::nullopt, "not measured: needs runs tcac and ac"));
   }
-  bool all_within = true, all_bounded = true;
-  for (const auto& r : runs) {
-    all_within = all_within && r.summary["forces"]["within_actuator_limit"].get<bool>();
-    all_bounded = all_bounded && r.summary["estimates"]["within_bounds"].get<bool>();
+
+  // Impulse recovery: each controller against its own run without the impulse.
+  Json recovery = Json::object();
+  std::optional<ImpulseRecovery> rec[2];
+  const char* const names[2] = {"tcac", "ac"};
+  for (int c = 0; c < 2; ++c) {
+    const auto* base = find(names[c]);
+    const auto* imp = find(std::string(names[c]) + "_impulse");
+    if (base && imp) {
+      rec[c] = computeImpulseRecovery(base->series, imp->series, config.impulse.t_on, config.recovery_band);
+      recovery[names[c]] = toJson(*rec[c]);
+    } else {
+      recovery[names[c]] = {{"status", "not measured"},
+                             {"reason", std::string("needs runs ") + names[c] + " and " + names[c] + "_impulse"}};
+    }
   }
-  claim("neither controller exceeds the actuator bound 5e5 N", all_within,
-        "max |tau| per run in runs[].max_abs_tau_N (the impulse is added after saturation and counted)");
-  claim("the estimates stay within their bounds", all_bounded, "estimates.min/max in each summary.json");
-  const Json* ti = find("tcac_impulse");
-  const Json* ai = find("ac_impulse");
-  if (ti && ai) {
-    const double a = iaeSum(*ti), b = iaeSum(*ai);
+  out["impulse_recovery"] = recovery;
+  if (rec[0] && rec[1]) {
+    const RecoveryVerdict v = judgeRecoveryClaim(*rec[0], *rec[1]);
+    claims.push_back(claimJson(kClaimRecovery, v.holds, v.evidence, v.details.is_null() ? Json() : v.details));
+  } else {
+    claims.push_back(claimJson(kClaimRecovery, std::nullopt,
+                               "not measured: needs runs tcac, tcac_impulse, ac and ac_impulse"));
+  }
+
+  // Force bound, on the commanded force; saturation and the applied force reported.
+  {
+    bool within = true;
     std::ostringstream ev;
-    ev << "IAE sum with the impulse: TCAC " << a << ", AC " << b;
-    const bool both = (*ti)["outcome"] == "completed" && (*ai)["outcome"] == "completed";
-    if (!both) ev << " (a run stopped early: IAE over unequal horizons is not comparable)";
-    claim("TCAC recovers better from the impulse than AC", both ? std::optional<bool>(a < b) : std::optional<bool>(false),
-          ev.str());
-  } else {
-    claim("TCAC recovers better from the impulse than AC", std::nullopt, "needs runs tcac_impulse and ac_impulse");
+    for (const auto* r : runs) {
+      const Json& f = r->summary["forces"];
+      within = within && f["commanded_within_actuator_limit"].get<bool>();
+      ev << (ev.tellp() > 0 ? "; " : "") << r->name << ": commanded max " << num(f["commanded_max_abs_N"])
+         << " N against " << num(f["actuator_limit_N"]) << " N";
+      if (!f["commanded_first_above_limit_s"].is_null())
+        ev << " (first above at " << num(f["commanded_first_above_limit_s"]) << " s)";
+      ev << ", saturated in " << f["saturation"]["steps_any_leg"].get<long>() << " of "
+         << f["saturation"]["control_steps"].get<long>() << " steps (per leg "
+         << f["saturation"]["steps_per_leg"].dump() << "), applied max " << num(f["applied_max_abs_N"]) << " N"
+         << (f["applied_includes_impulse"].get<bool>()
+                 ? " including the impulse (" + num(f["applied_max_abs_during_impulse_N"]) + " N while it acts)"
+                 : "");
+    }
+    if (runs.empty()) claims.push_back(claimJson(kClaimForce, std::nullopt, "not measured: no runs"));
+    else claims.push_back(claimJson(kClaimForce, within, ev.str()));
   }
-  cmp["claims"] = claims;
+
+  // Estimates in their bounds, with how the projection kept them there.
+  {
+    bool bounded = true;
+    std::ostringstream ev;
+    for (const auto* r : runs) {
+      const Json& e = r->summary["estimates"];
+      const Json& p = e["projection"];
+      bounded = bounded && e["within_bounds"].get<bool>();
+      ev << (ev.tellp() > 0 ? "; " : "") << r->name << ": phihat in " << triple(e["min"]) << ".." << triple(e["max"])
+         << ", projection acted in " << p["steps"].dump() << " of " << p["control_steps"].get<long>()
+         << " steps, raw law (20) beyond the bounds by " << triple(p["raw_excursion_below_lower_kg"]) << " kg below, "
+         << triple(p["raw_excursion_above_upper_kg"]) << " kg above";
+    }
+    if (runs.empty()) claims.push_back(claimJson(kClaimEstimates, std::nullopt, "not measured: no runs"));
+    else claims.push_back(claimJson(kClaimEstimates, bounded, ev.str()));
+  }
+  out["claims"] = claims;
+  return out;
+}
+
+}  // namespace
+
+Json compareStewartRuns(const std::vector<StewartRunResult>& runs, const StewartScenarioConfig& config) {
+  Json cmp;
+  cmp["definition"] =
+      "per gain set: the runs side by side and the paper's claims as measured; claims: every claim with its "
+      "verdict per gain set (true, false, or \"not measured\" with the reason in gain_sets.<set>.claims)";
+  cmp["impulse"] = {{"amplitude_N", roundForOutput(config.impulse.amplitude)},
+                    {"t_on_s", roundForOutput(config.impulse.t_on)},
+                    {"t_off_s", roundForOutput(config.impulse.t_off)}};
+  cmp["recovery_band"] = {{"position_m", roundForOutput(config.recovery_band.position_m)},
+                          {"angle_rad", roundForOutput(config.recovery_band.angle_rad)}};
+  // Gain sets in the order of their first run.
+  std::vector<std::string> order;
+  for (const auto& r : runs)
+    if (std::find(order.begin(), order.end(), r.gain_set) == order.end()) order.push_back(r.gain_set);
+  Json sets = Json::object();
+  for (const auto& name : order) {
+    std::vector<const StewartRunResult*> of_set;
+    for (const auto& r : runs)
+      if (r.gain_set == name) of_set.push_back(&r);
+    sets[name] = compareGainSet(config.gainSet(name), of_set, config);
+  }
+  cmp["gain_sets"] = sets;
+  Json side = Json::array();
+  for (const char* text : {kClaimConvergence, kClaimRecovery, kClaimForce, kClaimEstimates}) {
+    Json row;
+    row["claim"] = text;
+    Json holds = Json::object();
+    for (const auto& name : order)
+      for (const auto& c : sets[name]["claims"])
+        if (c["claim"] == text) holds[name] = c["holds"];
+    row["holds"] = holds;
+    side.push_back(row);
+  }
+  cmp["claims"] = side;
   return cmp;
+}
+
+StewartScenarioResult runStewartScenario(const StewartScenarioConfig& config, const std::filesystem::path& out_dir,
+                                         const StewartRecorderFactory& recorders, bool show_progress) {
+  config.validate();
+  StewartScenarioResult result;
+  writeJson(out_dir / "config.json", toJson(config));
+  Json timing = Json::object();
+  for (const auto& set : config.gain_sets) {
+    for (const auto& run : config.runs) {
+      const std::string name = set + "/" + run;
+      std::unique_ptr<engine::FrameRecorder> recorder = recorders ? recorders(name) : nullptr;
+      auto r = runStewart(config, set, run, out_dir / set / run, recorder.get(), show_progress);
+      if (recorder) recorder->finish();
+      timing[name] = {{"steps", r.steps}, {"wall_s", r.wall_seconds}, {"steps_per_second", r.steps_per_second}};
+      result.runs.push_back(std::move(r));
+    }
+  }
+  result.comparison = compareStewartRuns(result.runs, config);
+  result.timing = timing;
+  writeJson(out_dir / "comparison.json", result.comparison);
+  writeJson(out_dir / "timing.json", result.timing);
+  return result;
+}
+
+std::string formatStewartReport(const StewartScenarioResult& result) {
+  std::ostringstream os;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-20s %-9s %8s %8s %9s %11s %11s %9s %17s %9s %7s\n", "run", "outcome", "stop[s]",
+                "1%conv[s]", "IAE sum", "max|cmd|[N]", "max|app|[N]", "sat.steps", "proj.steps[p,u,l]",
+                "loop[m]", "condJ");
+  os << line;
+  for (const auto& r : result.runs) {
+    const Json& s = r.summary;
+    const Json& f = s["forces"];
+    std::snprintf(line, sizeof line, "%-20s %-9s %8s %8s %9s %11s %11s %9ld %17s %9s %7s\n", r.name.c_str(),
+                  s["outcome"].get<std::string>().c_str(), s["stopped_at_s"].is_null() ? "-" : num(s["stopped_at_s"]).c_str(),
+                  num(s["convergence"]["to_1_percent_of_initial_error_s"]["overall"]).c_str(), num(iaeSum(s)).c_str(),
+                  num(f["commanded_max_abs_N"]).c_str(), num(f["applied_max_abs_N"]).c_str(),
+                  f["saturation"]["steps_any_leg"].get<long>(), s["estimates"]["projection"]["steps"].dump().c_str(),
+                  num(s["loop_closure"]["max_m"]).c_str(), num(s["condition_number_J_L"]["max"]).c_str());
+    os << line;
+  }
+  for (const auto& r : result.runs)
+    if (!r.series.completed)
+      os << "  " << r.name << " STOPPED at t = " << num(r.series.stopped_at_s) << " s: " << r.series.stop_reason << "\n";
+  const Json& cmp = result.comparison;
+  os << "impulse recovery (each controller's run with the impulse minus its own run without, from t_on = "
+     << num(cmp["impulse"]["t_on_s"]) << " s; band " << num(cmp["recovery_band"]["position_m"]) << " m / "
+     << num(cmp["recovery_band"]["angle_rad"]) << " rad):\n";
+  std::snprintf(line, sizeof line, "  %-14s %-24s %12s %12s %16s\n", "gain set/ctrl", "status", "max|d|", "IAE(d)",
+                "back in band [s]");
+  os << line;
+  for (const auto& [set, g] : cmp["gain_sets"].items()) {
+    for (const char* c : {"tcac", "ac"}) {
+      const Json& r = g["impulse_recovery"][c];
+      const std::string who = set + "/" + c;
+      if (!r.contains("max_deviation")) {
+        os << "  " << who << ": " << r["status"].get<std::string>() << " (" << r["reason"].get<std::string>() << ")\n";
+        continue;
+      }
+      std::snprintf(line, sizeof line, "  %-14s %-24s %12s %12s %16s\n", who.c_str(),
+                    r["status"].get<std::string>().c_str(), num(r["max_deviation"]["overall"]).c_str(),
+                    num(r["iae_deviation"]["overall"]).c_str(),
+                    num(r["recovery_time_after_t_on_s"]["overall"]).c_str());
+      os << line;
+      if (!r["reason"].is_null()) os << "    " << r["reason"].get<std::string>() << "\n";
+    }
+  }
+  std::vector<std::string> sets;
+  for (const auto& [set, g] : cmp["gain_sets"].items()) sets.push_back(set);
+  std::snprintf(line, sizeof line, "%-80s", "claims (per gain set)");
+  os << line;
+  for (const auto& set : sets) {
+    std::snprintf(line, sizeof line, " %-14s", set.c_str());
+    os << line;
+  }
+  os << "\n";
+  for (const auto& c : cmp["claims"]) {
+    std::snprintf(line, sizeof line, "  %-78s", c["claim"].get<std::string>().c_str());
+    os << line;
+    for (const auto& set : sets) {
+      const Json& h = c["holds"].contains(set) ? c["holds"][set] : Json("-");
+      std::snprintf(line, sizeof line, " %-14s", h.is_string() ? h.get<std::string>().c_str() : h.dump().c_str());
+      os << line;
+    }
+    os << "\n";
+  }
+  return os.str();
 }
 
 }  // namespace fbsim::scenario
