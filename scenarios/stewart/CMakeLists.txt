@@ -17,9 +17,12 @@ set_tests_properties(stewart_help PROPERTIES PASS_REGULAR_EXPRESSION "--config")
 fbsim_add_failure_test(stewart_rejects_bad_dt "dt" $<TARGET_FILE:stewart> --set dt=-1 --out ${smoke}/bad)
 fbsim_add_failure_test(stewart_rejects_unknown_key "unknown key 'no_such_key'" $<TARGET_FILE:stewart> --set no_such_key=1 --out ${smoke}/bad)
 fbsim_add_failure_test(stewart_rejects_bad_preset "nonexistent" $<TARGET_FILE:stewart> --set geometry=nonexistent --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_unknown_gain_set "'nope' is not defined" $<TARGET_FILE:stewart> --gain-set nope --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_bad_gain_override "gain_set_overrides.scaled.tcac" $<TARGET_FILE:stewart>
+                       --set gain_set_overrides.scaled.tcac.alpah=0.7 --out ${smoke}/bad)
 
 # Frames: a few rendered PNGs of the requested size that are not blank.
-add_test(NAME stewart_frames COMMAND stewart --run tcac --t-end 0.2 --fps 20 --size 320x240
+add_test(NAME stewart_frames COMMAND stewart --gain-set scaled --run tcac --t-end 0.2 --fps 20 --size 320x240
          --frames ${smoke}/frames --out ${smoke}/frames_run --quiet)
 set_tests_properties(stewart_frames PROPERTIES FIXTURES_SETUP stewart_frames)
 add_test(NAME stewart_frames_check COMMAND /usr/bin/python3 ${FBSIM_SCRIPTS_DIR}/check_frames.py ${smoke}/frames 320x240 4)
