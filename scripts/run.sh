@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs a scenario with the paper's defaults,
 # writing its outputs under out/<scenario>/ (and its figures, --plots, by default).
-#   scripts/run.sh                  the main job: the Stewart platform (paper 002)
+#   scripts/run.sh                  the main job: the Stewart platform (paper 002), Table 1's and
+#                                   the scaled gains side by side (out/stewart/<set>/<run>/)
 #   scripts/run.sh arm2_delay       paper 000, 2-link arm with input delay
 #   scripts/run.sh arm3_coupled     paper 001, 3-DOF arm with coupled uncertainties
 #   scripts/run.sh NAME --help      the scenario's own options; any further arguments go to it
