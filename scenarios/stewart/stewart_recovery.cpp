@@ -13,9 +13,10 @@ namespace {
 
 const char* const kAxes[6] = {"X", "Y", "Z", "beta", "gamma", "delta"};
 
-// The impulse acts for t_on <= t < t_off with the scenario's 1e-12 s tolerance on the
-// sample times (which accumulate dt); the window starts at the first sample at t_on.
-constexpr double kTimeTolerance = 1e-9;  // [s], far below any dt the config accepts (>= 1e-6 in practice)
+// Sample times accumulate dt, so "at t_on" and "the same time in both runs" are tested with
+// a tolerance [s] far below any step a run would use (1 ms by default); the window starts
+// at the first sample at t_on, the sample of the first step the impulse acts in.
+constexpr double kTimeTolerance = 1e-9;
 
 void checkSeries(const StewartErrorSeries& s, const char* name) {
   if (s.t.empty()) throw std::invalid_argument(std::string("computeImpulseRecovery: ") + name + " has no samples");
