@@ -281,8 +281,8 @@ TEST(StewartScenario, Table1GainsDoNotSettleAndHaveNoRecovery) {
 // 1.5 s: TCAC converges faster than AC and recovers better from the impulse (smaller
 // largest deviation from its own run without the impulse, smaller IAE of that deviation,
 // back within 1 mm / 1 mrad sooner); the estimates stay in their bounds (the projection
-// acts); but the force claim does NOT hold: both controllers command more than 5e5 N in
-// their first steps, which only the clamp keeps from the legs.
+// acts); but the force claim does NOT hold: both controllers command more than 5e5 N for
+// a few steps early in the motion, which only the clamp keeps from the legs.
 TEST(StewartScenario, ScaledGainsClaimsAsMeasured) {
   TempDir dir;
   StewartScenarioConfig c;
