@@ -1,5 +1,6 @@
 #include "engine/stewart_model.hpp"
 
+#include "control/stewart_dynamics.hpp"
 #include "control/stewart_kinematics.hpp"
 #include "engine/bullet_conversions.hpp"
 #include "engine/errors.hpp"
@@ -27,25 +28,10 @@ constexpr int kCross = 0;
 constexpr int kLower = 1;
 constexpr int kUpper = 2;
 
-// Leg frames at zero joint angles: z along the home-pose leg direction u0, x = a1 the
-// first (base-fixed) universal-joint axis, horizontal; y = a2 = u0 x a1 the second.
-std::array<Eigen::Matrix3d, 6> legFrames(const StewartGeometry& g) {
-  const StewartVector6 q_home = StewartVector6::Zero();
-  control::StewartKinematicsData data;
-  control::computeStewartInverseKinematics(g, q_home, data);
-  std::array<Eigen::Matrix3d, 6> R;
-  for (int i = 0; i < 6; ++i) {
-    const Eigen::Vector3d u0 = data.u_W.col(i);
-    Eigen::Vector3d a1 = Eigen::Vector3d::UnitZ().cross(u0);
-    if (a1.norm() < 1e-6) a1 = Eigen::Vector3d::UnitX();  // vertical leg: any horizontal axis
-    a1.normalize();
-    const Eigen::Vector3d a2 = u0.cross(a1).normalized();
-    R[static_cast<std::size_t>(i)].col(0) = a1;
-    R[static_cast<std::size_t>(i)].col(1) = a2;
-    R[static_cast<std::size_t>(i)].col(2) = u0;
-  }
-  return R;
-}
+// Leg frames at zero joint angles (z along the home-pose leg direction u0, x = a1 the
+// first, base-fixed universal-joint axis, horizontal; y = a2 = u0 x a1 the second): the
+// model layer's definition, shared with the analytic dynamics.
+std::array<Eigen::Matrix3d, 6> legFrames(const StewartGeometry& g) { return control::stewartUniversalJointFrames(g); }
 
 // Universal-joint angles that point leg i along u_W: R_W_leg0 Rx(t1) Ry(t2) e_z = u_W.
 // Rx(t1) Ry(t2) e_z = [sin t2, -sin t1 cos t2, cos t1 cos t2].

@@ -14,6 +14,7 @@
 // upper-leg tip and its platform attachment point close the loops. The loop-closure
 // error (largest tip-to-attachment distance) is measured every step.
 
+#include "control/stewart_dynamics.hpp"
 #include "control/stewart_geometry.hpp"
 #include "engine/geometry.hpp"
 #include "engine/loop_closure.hpp"
@@ -33,10 +34,11 @@ namespace fbsim::engine {
 struct StewartModelOptions {
   /// Mass [kg] and principal inertia [kg m^2] of each universal-joint cross. The paper
   /// gives none; Bullet's articulated-body algorithm needs a body here. Its COM is the
-  /// joint centre, so it adds no gravity load and, at 1e-3 of the leg parts, no visible
-  /// dynamics; the analytic model leaves it out.
+  /// joint centre, fixed in the world, so its mass never enters the dynamics (no gravity
+  /// load, no translation); its inertia about the first joint axis does, and the analytic
+  /// model (control/stewart_dynamics.hpp) includes it with the same default.
   double cross_mass = 0.1;
-  double cross_inertia = 1e-4;
+  double cross_inertia = control::StewartDynamicsOptions{}.cross_inertia;
   /// Folder of the generated meshes the visuals use (assets/meshes).
   std::string meshes_dir = std::string(FBSIM_ASSETS_DIR) + "/meshes";
   /// Refuse poses whose leg lengths leave the geometry's [leg_length_min, leg_length_max]
