@@ -264,30 +264,43 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
       throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
     return ldlt;
   };
+  // Largest 3-vector norm of a stacked (3K) residual: the worst constraint.
+  auto worst = [](const Eigen::VectorXd& r) {
+    double w = 0.0;
+    for (Eigen::Index k = 0; k < r.size() / 3; ++k) w = std::max(w, r.segment<3>(3 * k).norm());
+    return w;
+  };
+  // Positions: simplified Gauss-Newton (the chord method). J and M^-1 J^T of the start
+  // point are kept: the residual after one Bullet step is ~1e-4 m, so each iteration
+  // shrinks it by about that factor relative to the chain's size and two iterations reach
+  // rounding, without refilling the Jacobian in between.
   Eigen::VectorXd phi = residual();
   double err = report.position_error_before;
-  while (err > options_.position_tolerance && report.iterations < options_.max_iterations) {
+  if (err > options_.position_tolerance) {
     const auto ldlt = factor(J * MinvJt);
-    applyPositionStep(-MinvJt * ldlt.solve(phi));
-    ++report.iterations;
-    phi = residual();
-    err = positionError();
+    while (err > options_.position_tolerance && report.iterations < options_.max_iterations) {
+      applyPositionStep(-MinvJt * ldlt.solve(phi));
+      ++report.iterations;
+      phi = residual();
+      err = worst(phi);
+    }
+    if (err > options_.position_tolerance * 10.0) {
+      std::ostringstream os;
+      os << "loop closure: the position projection did not converge (pivot distance " << err << " m after "
+         << report.iterations << " iterations)";
+      throw LoopClosureError(os.str());
+    }
+    // The velocity constraint is the one at the new positions.
     J = jacobian();
     MinvJt = inverseMassTimesJacobianT(J);
   }
-  if (err > options_.position_tolerance * 10.0) {
-    std::ostringstream os;
-    os << "loop closure: the position projection did not converge (pivot distance " << err << " m after "
-       << report.iterations << " iterations)";
-    throw LoopClosureError(os.str());
-  }
   report.position_error_after = err;
-  report.velocity_error_before = report.velocity_error_after = velocityError();
+  const Eigen::VectorXd Jv = J * velocities();
+  report.velocity_error_before = report.velocity_error_after = worst(Jv);
   if (mode == LoopProjection::kPositionsAndVelocities) {
-    const Eigen::VectorXd Jv = J * velocities();
     const auto ldlt = factor(J * MinvJt);
     applyVelocityStep(-MinvJt * ldlt.solve(Jv));
-    report.velocity_error_after = velocityError();
+    report.velocity_error_after = worst(J * velocities());
   }
   return report;
 }
