@@ -1,0 +1,259 @@
+#include "control/stewart_computed_torque.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+namespace fbsim::control {
+
+namespace {
+
+constexpr const char* kParamsOwner = "StewartComputedTorqueParams";
+constexpr const char* kStepWho = "StewartComputedTorqueController::step";
+
+template <typename Derived>
+void checkPositiveEntries(const Eigen::MatrixBase<Derived>& v, const std::string& name) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]) || !(v[i] > 0.0)) {
+      throw std::invalid_argument(name + "[" + std::to_string(i) + "] must be finite and > 0, got " +
+                                  std::to_string(v[i]));
+    }
+  }
+}
+
+template <typename Derived>
+void checkFiniteEntries(const Eigen::MatrixBase<Derived>& m, const std::string& name) {
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      if (!std::isfinite(m(r, c))) {
+        throw std::invalid_argument(name + "(" + std::to_string(r) + "," + std::to_string(c) +
+                                    ") is not finite");
+      }
+    }
+  }
+}
+
+void checkStepArguments(double t, double dt, const StewartControllerInput& in) {
+  const std::string w(kStepWho);
+  if (!std::isfinite(t)) {
+    throw std::invalid_argument(w + ": t is not finite");
+  }
+  if (!std::isfinite(dt) || !(dt > 0.0)) {
+    throw std::invalid_argument(w + ": dt must be finite and > 0, got " + std::to_string(dt));
+  }
+  checkFiniteEntries(in.q, w + ": input q");
+  checkFiniteEntries(in.qdot, w + ": input qdot");
+  checkFiniteEntries(in.qd, w + ": input qd");
+  checkFiniteEntries(in.J_L_q, w + ": input J_L_q");
+  checkFiniteEntries(in.Y_q, w + ": input Y_q");
+}
+
+void checkDesired(const StewartDesiredMotion& d, const std::string& name) {
+  const std::string w(kStepWho);
+  checkFiniteEntries(d.q, w + ": " + name + " q");
+  checkFiniteEntries(d.qdot, w + ": " + name + " qdot");
+  checkFiniteEntries(d.qddot, w + ": " + name + " qddot");
+}
+
+// ---- JSON helpers (same behaviour as those of stewart_controllers.cpp) ----------------
+
+void rejectUnknownKeys(const nlohmann::json& j, const char* owner,
+                       std::initializer_list<const char*> known) {
+  if (!j.is_object()) {
+    throw std::invalid_argument(std::string(owner) + ": expected a JSON object, got " +
+                                std::string(j.type_name()));
+  }
+  for (const auto& item : j.items()) {
+    const bool ok = std::any_of(known.begin(), known.end(),
+                                [&](const char* k) { return item.key() == k; });
+    if (!ok) {
+      throw std::invalid_argument(std::string(owner) + ": unknown key '" + item.key() + "'");
+    }
+  }
+}
+
+void readDiagonal6(const nlohmann::json& j, const char* owner, const char* key, StewartVector6& out) {
+  if (!j.contains(key)) {
+    return;
+  }
+  const nlohmann::json& v = j.at(key);
+  if (v.is_number()) {
+    out.setConstant(v.get<double>());
+    return;
+  }
+  if (!v.is_array() || v.size() != 6) {
+    throw std::invalid_argument(std::string(owner) + ": '" + key + "' must be a number or an array of 6 numbers");
+  }
+  for (int i = 0; i < 6; ++i) {
+    out[i] = v.at(static_cast<std::size_t>(i)).get<double>();
+  }
+}
+
+nlohmann::json vector6ToJson(const StewartVector6& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    a.push_back(v[i]);
+  }
+  return a;
+}
+
+}  // namespace
+
+// ---- parameters ---------------------------------------------------------------------------
+
+void StewartComputedTorqueParams::validate() const {
+  const std::string o(kParamsOwner);
+  checkPositiveEntries(K_P, o + ".K_P");
+  checkPositiveEntries(K_D, o + ".K_D");
+  if (!std::isfinite(gravity) || !(gravity >= 0.0)) {
+    throw std::invalid_argument(o + ".gravity must be finite and >= 0, got " + std::to_string(gravity));
+  }
+  actuator.validate("StewartComputedTorqueParams.actuator");
+}
+
+// ---- controller ---------------------------------------------------------------------------
+
+StewartComputedTorqueController::StewartComputedTorqueController(StewartComputedTorqueParams params,
+                                                                 StewartGeometry model,
+                                                                 StewartDynamicsOptions options)
+    : params_(std::move(params)), model_(std::move(model)), options_(options) {
+  params_.validate();
+  validateStewartDynamicsOptions(options_, "StewartComputedTorqueController");
+  if (!(options_.gravity == params_.gravity)) {
+    throw std::invalid_argument("StewartComputedTorqueController: options.gravity = " +
+                                std::to_string(options_.gravity) + " differs from params.gravity = " +
+                                std::to_string(params_.gravity) +
+                                " (the model's G uses one gravity; set both to the same value)");
+  }
+  validateStewartGeometry(model_, "StewartComputedTorqueController model");
+  phi_model_ = stewartMassParameters(model_);
+  reset();
+}
+
+void StewartComputedTorqueController::reset() {
+  state_ = StewartControllerState{};
+  state_.phihat = phi_model_;
+  state_.phihat_raw = phi_model_;
+  state_.phihat_raw_min = phi_model_;
+  state_.phihat_raw_max = phi_model_;
+  terms_ = StewartComputedTorqueTerms{};
+}
+
+void StewartComputedTorqueController::setDesiredTrajectory(StewartDesiredTrajectory trajectory) {
+  if (!trajectory) {
+    throw std::invalid_argument(
+        "StewartComputedTorqueController::setDesiredTrajectory: the trajectory function is empty");
+  }
+  trajectory_ = std::move(trajectory);
+}
+
+StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
+                                                              const StewartControllerInput& in) {
+  checkStepArguments(t, dt, in);
+  StewartDesiredMotion desired;
+  if (trajectory_) {
+    desired = trajectory_(t);
+    checkDesired(desired, "desired trajectory at t = " + std::to_string(t) + ":");
+  } else {
+    desired.q = in.qd;  // set point: q_des' = q_des'' = 0
+  }
+  return step(t, dt, in, desired);
+}
+
+StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
+                                                              const StewartControllerInput& in,
+                                                              const StewartDesiredMotion& desired) {
+  checkStepArguments(t, dt, in);
+  checkDesired(desired, "desired");
+
+  StewartComputedTorqueTerms terms;
+  terms.desired = desired;
+  terms.e = in.q - desired.q;
+  terms.edot = in.qdot - desired.qdot;
+  terms.v = desired.qddot - params_.K_D.cwiseProduct(terms.edot) - params_.K_P.cwiseProduct(terms.e);
+  terms.model = computeStewartDynamics(model_, in.q, in.qdot, options_);
+  const StewartMatrix6& M = terms.model.M;
+
+  StewartControllerOutput out;
+  out.F_gravity = terms.model.G;
+  out.F_P1 = M * params_.K_P.cwiseProduct(terms.e);
+  out.F_D = M * params_.K_D.cwiseProduct(terms.edot);
+  out.F_P2 = -(M * desired.qddot + terms.model.C * in.qdot);
+  out.F = M * terms.v + terms.model.C * in.qdot + terms.model.G;
+
+  // tau = J_L^{-T} F, refused near a singular J_L (same threshold and measure as TCAC).
+  out.condition_number_J_L = computeConditionNumber(in.J_L_q);
+  const double max_cond = params_.actuator.max_condition_number;
+  if (!std::isfinite(out.condition_number_J_L) || out.condition_number_J_L > max_cond) {
+    const double rcond = std::isfinite(out.condition_number_J_L) ? 1.0 / out.condition_number_J_L : 0.0;
+    throw StewartSingularityError(std::string(kStepWho) + ": the leg Jacobian J_L_q is singular or "
+                                  "ill-conditioned (cond = " + std::to_string(out.condition_number_J_L) +
+                                  ", rcond = " + std::to_string(rcond) + " < 1 / actuator.max_condition_number = " +
+                                  std::to_string(1.0 / max_cond) +
+                                  "); tau = J_L^{-T} F is not defined at this configuration");
+  }
+  const Eigen::PartialPivLU<StewartMatrix6> lu(in.J_L_q.transpose());
+  out.tau_unsaturated = lu.solve(out.F);
+
+  // Per-leg saturation, as TCAC/AC.
+  out.tau = out.tau_unsaturated;
+  out.n_saturated = 0;
+  const StewartActuatorParams& act = params_.actuator;
+  for (int i = 0; i < 6; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    out.saturated[ui] = false;
+    if (act.saturate && std::abs(out.tau_unsaturated[i]) > act.tau_max) {
+      out.tau[i] = std::clamp(out.tau_unsaturated[i], -act.tau_max, act.tau_max);
+      out.saturated[ui] = true;
+      ++out.n_saturated;
+    }
+  }
+  out.F_applied = in.J_L_q.transpose() * out.tau;
+  out.phihat = phi_model_;
+  out.omega.setZero();
+  out.phihat_dot.setZero();
+
+  // Statistics (only after everything that can throw).
+  for (int i = 0; i < 6; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (out.saturated[ui]) ++state_.saturation_count[ui];
+  }
+  if (out.n_saturated > 0) ++state_.steps_with_saturation;
+  state_.max_abs_tau_unsaturated =
+      std::max(state_.max_abs_tau_unsaturated, out.tau_unsaturated.cwiseAbs().maxCoeff());
+  ++state_.steps;
+  state_.last_t = t;
+  terms_ = std::move(terms);
+  return out;
+}
+
+// ---- JSON ----------------------------------------------------------------------------------
+
+void to_json(nlohmann::json& j, const StewartComputedTorqueParams& p) {
+  j = nlohmann::json{{"K_P", vector6ToJson(p.K_P)},
+                     {"K_D", vector6ToJson(p.K_D)},
+                     {"actuator", p.actuator},
+                     {"gravity", p.gravity}};
+}
+
+void from_json(const nlohmann::json& j, StewartComputedTorqueParams& p) {
+  rejectUnknownKeys(j, kParamsOwner, {"K_P", "K_D", "actuator", "gravity"});
+  readDiagonal6(j, kParamsOwner, "K_P", p.K_P);
+  readDiagonal6(j, kParamsOwner, "K_D", p.K_D);
+  if (j.contains("actuator")) {
+    from_json(j.at("actuator"), p.actuator);
+  }
+  if (j.contains("gravity")) {
+    p.gravity = j.at("gravity").get<double>();
+  }
+  p.validate();
+}
+
+}  // namespace fbsim::control
