@@ -370,10 +370,14 @@ TEST(StewartScenario, GainSetsSideBySide) {
   EXPECT_EQ(c.tcacParams("scaled").L_P2, StewartVector6::Constant(1e5));
   EXPECT_EQ(c.tcacParams("scaled").L_D, StewartVector6::Constant(4.5e4));  // kept
   EXPECT_EQ(c.acParams("scaled").L_P, StewartVector6::Constant(2e5));
+  c.model_check.t_end = 0.6;
   const auto result = runStewartScenario(c, dir.path());
-  ASSERT_EQ(result.runs.size(), 4u);
+  ASSERT_EQ(result.runs.size(), 5u);
   EXPECT_EQ(result.runs[0].name, "table1/tcac");
   EXPECT_EQ(result.runs[3].name, "scaled/ac");
+  EXPECT_EQ(result.runs[4].name, "model_check/ct");  // after the gain sets, in its own folder
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "model_check" / "ct" / "summary.json"));
+  EXPECT_FALSE(result.comparison["gain_sets"].contains("model_check"));
   for (const char* run : {"table1/tcac", "table1/ac", "scaled/tcac", "scaled/ac"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.path() / run / "data.csv")) << run;
     EXPECT_TRUE(std::filesystem::exists(dir.path() / run / "summary.json")) << run;
@@ -413,6 +417,7 @@ TEST(StewartScenario, SameConfigWritesIdenticalFilesExceptTiming) {
   c.t_end = 0.45;  // past the impulse at 0.4 s
   c.gain_sets = {"scaled"};
   c.runs = {"tcac", "tcac_impulse"};
+  c.model_check.t_end = 0.6;
   runStewartScenario(c, a);
   runStewartScenario(c, b);
   std::size_t compared = 0;
@@ -423,7 +428,7 @@ TEST(StewartScenario, SameConfigWritesIdenticalFilesExceptTiming) {
     EXPECT_EQ(readFile(entry.path()), readFile(b / rel)) << rel;
     ++compared;
   }
-  EXPECT_EQ(compared, 6u);  // config.json, comparison.json, 2 x (data.csv, summary.json)
+  EXPECT_EQ(compared, 8u);  // config.json, comparison.json, 3 x (data.csv, summary.json)
   const std::string summary = readFile(a / "scaled" / "tcac" / "summary.json");
   EXPECT_EQ(summary.find("per_second"), std::string::npos);
   EXPECT_EQ(summary.find("wall"), std::string::npos);
@@ -432,16 +437,82 @@ TEST(StewartScenario, SameConfigWritesIdenticalFilesExceptTiming) {
   EXPECT_GT(readFile(a / "scaled" / "tcac" / "data.csv").size(), 1000u);
 }
 
+// ---- the checks can fail: a wrong ingredient on purpose -----------------------------------
+
+// The computed-torque model check with the exact model: tracking within 3e-4 after 0.5 s
+// (measured 9.2e-5 at dt = 1 ms), acceleration residual and Jacobian agreement; and each
+// fault of StewartFault reported by the checks: a wrong Jacobian by the Jacobian check and
+// the tracking, a plant whose platform inertia is not the model's by the residual and the
+// tracking, an inverted gravity regressor by the paper's convergence claim (the
+// computed-torque law does not use Y, so the model check rightly still holds there).
+struct FaultOutcome {
+  Json model_consistency;
+  Json convergence_claim;
+};
+
+FaultOutcome runWithFault(StewartFault fault, const std::filesystem::path& dir) {
+  StewartScenarioConfig c;
+  c.fault = fault;
+  c.t_end = 1.5;
+  c.gain_sets = {"scaled"};
+  c.runs = {"tcac", "ac"};
+  c.model_check.t_end = 1.0;
+  const auto result = runStewartScenario(c, dir, nullptr, false);
+  return {result.comparison["model_consistency"], claimOf(result.comparison, "scaled", "TCAC converges")};
+}
+
+TEST(StewartScenario, ModelCheckHoldsWithTheExactModel) {
+  TempDir dir;
+  const auto r = runWithFault(StewartFault::kNone, dir.path());
+  EXPECT_EQ(r.model_consistency["holds"], true) << r.model_consistency.dump(2);
+  EXPECT_EQ(r.convergence_claim["holds"], true);
+  const Json s = Json::parse(readFile(dir.path() / "model_check" / "ct" / "summary.json"));
+  const Json& m = s["model_consistency"];
+  EXPECT_LT(m["tracking_max_after_settle"].get<double>(), 3e-4);
+  EXPECT_LT(m["residual_relative_rms"].get<double>(), 1e-2);
+  EXPECT_LT(m["jacobian_relative_mismatch"].get<double>(), 1e-6);
+  EXPECT_EQ(s["outcome"], "completed");
+}
+
+TEST(StewartScenario, WrongJacobianIsReported) {
+  TempDir dir;
+  const auto r = runWithFault(StewartFault::kJacobian, dir.path());
+  EXPECT_EQ(r.model_consistency["holds"], false) << r.model_consistency.dump(2);
+  EXPECT_NE(r.model_consistency["evidence"].get<std::string>().find("leg rates differ"), std::string::npos);
+  const Json s = Json::parse(readFile(dir.path() / "model_check" / "ct" / "summary.json"));
+  EXPECT_GT(s["model_consistency"]["jacobian_relative_mismatch"].get<double>(), 1e-2);
+  EXPECT_GT(s["model_consistency"]["tracking_max_after_settle"].get<double>(), 3e-4);
+}
+
+TEST(StewartScenario, WrongPlatformInertiaIsReported) {
+  TempDir dir;
+  const auto r = runWithFault(StewartFault::kPlatformInertia, dir.path());
+  EXPECT_EQ(r.model_consistency["holds"], false) << r.model_consistency.dump(2);
+  const Json s = Json::parse(readFile(dir.path() / "model_check" / "ct" / "summary.json"));
+  EXPECT_GT(s["model_consistency"]["residual_relative_rms"].get<double>(), 1e-1);
+  EXPECT_GT(s["model_consistency"]["tracking_max_after_settle"].get<double>(), 1e-2);
+  // The Jacobian is right: that check alone still agrees.
+  EXPECT_TRUE(s["model_consistency"]["jacobian_agrees"].get<bool>());
+}
+
+TEST(StewartScenario, InvertedRegressorIsReportedByTheClaims) {
+  TempDir dir;
+  const auto r = runWithFault(StewartFault::kRegressorSign, dir.path());
+  EXPECT_EQ(r.convergence_claim["holds"], false) << r.convergence_claim.dump(2);
+  EXPECT_EQ(r.model_consistency["holds"], true) << "the model check does not use Y";
+}
+
 // ---- config ------------------------------------------------------------------------------
 
 TEST(StewartConfig, RejectsBadValuesNamingTheKey) {
-  Json j = toJson(StewartScenarioConfig{});
+  const StewartScenarioConfig defaults;
+  Json j = toJson(defaults);
   j["dt"] = 0.0;
   EXPECT_NE(thrownMessage([&] { (void)stewartConfigFromJson(j); }).find("dt"), std::string::npos);
-  j = toJson(StewartScenarioConfig{});
+  j = toJson(defaults);
   j["runs"] = {"tcac", "bogus"};
   EXPECT_THROW((void)stewartConfigFromJson(j), ConfigError);
-  EXPECT_THROW((void)mergeConfig(toJson(StewartScenarioConfig{}), Json{{"erp", "high"}}, "test"), ConfigError);
+  EXPECT_THROW((void)mergeConfig(toJson(defaults), Json{{"erp", "high"}}, "test"), ConfigError);
 
   auto refused = [](const std::vector<std::string>& settings) {
     return thrownMessage([&] { (void)stewartConfigFromJson(resolveStewartConfig({}, settings)); });
@@ -505,8 +576,10 @@ TEST(StewartConfig, GainSetsFromSettingsAndFiles) {
   EXPECT_EQ(scaled.gain_sets, (std::vector<std::string>{"scaled"}));
   EXPECT_EQ(scaled.tcacParams("scaled").L_P1, StewartVector6::Constant(1e5));
   // An unknown run passed to runStewart is refused.
-  EXPECT_THROW(runStewart(StewartScenarioConfig{}, "table1", "tcac_fast", "/nonexistent"), ConfigError);
-  EXPECT_THROW(runStewart(StewartScenarioConfig{}, "nope", "tcac", "/nonexistent"), ConfigError);
+  const StewartScenarioConfig defaults;
+  EXPECT_THROW(runStewart(defaults, "table1", "tcac_fast", "/nonexistent"), ConfigError);
+  EXPECT_THROW(runStewart(defaults, "nope", "tcac", "/nonexistent"), ConfigError);
+  EXPECT_THROW(runStewart(defaults, "model_check", "tcac", "/nonexistent"), ConfigError);
 }
 
 }  // namespace

@@ -81,6 +81,24 @@ void mergeStewart(Json& config, Json overrides, const std::string& where) {
 
 }  // namespace
 
+StewartFault parseStewartFault(const std::string& name) {
+  if (name == "none") return StewartFault::kNone;
+  if (name == "jacobian") return StewartFault::kJacobian;
+  if (name == "platform_inertia") return StewartFault::kPlatformInertia;
+  if (name == "regressor_sign") return StewartFault::kRegressorSign;
+  throw ConfigError("config: 'fault': unknown fault '" + name + "' (none, jacobian, platform_inertia, regressor_sign)");
+}
+
+std::string toString(StewartFault fault) {
+  switch (fault) {
+    case StewartFault::kNone: return "none";
+    case StewartFault::kJacobian: return "jacobian";
+    case StewartFault::kPlatformInertia: return "platform_inertia";
+    case StewartFault::kRegressorSign: return "regressor_sign";
+  }
+  return "none";
+}
+
 std::vector<StewartGainSet> defaultStewartGainSets() {
   StewartGainSet table1;
   table1.name = "table1";
@@ -203,6 +221,23 @@ void StewartScenarioConfig::validate() const {
   require(condition_warning >= 1.0, "condition_warning", "be >= 1", condition_warning);
   require(csv_stride >= 1, "csv_stride", "be >= 1", csv_stride);
   recovery_band.validate("recovery_band");
+  {
+    const auto& m = model_check;
+    requireVector6(m.amplitude, "model_check.amplitude");
+    for (double a : m.amplitude) require(std::abs(a) <= 0.5, "model_check.amplitude", "be within +-0.5 m or rad", a);
+    require(m.frequency > 0.0 && m.frequency <= 10.0, "model_check.frequency", "be in (0, 10] Hz", m.frequency);
+    require(m.t_end > 0.0 && m.t_end <= 100.0, "model_check.t_end", "be in (0, 100] s", m.t_end);
+    require(m.settle_time >= 0.0 && m.settle_time < m.t_end, "model_check.settle_time",
+            "be in [0, model_check.t_end)", m.settle_time);
+    require(m.tracking_tolerance > 0.0, "model_check.tracking_tolerance", "be positive", m.tracking_tolerance);
+    require(m.jacobian_tolerance > 0.0, "model_check.jacobian_tolerance", "be positive", m.jacobian_tolerance);
+    require(m.residual_tolerance > 0.0, "model_check.residual_tolerance", "be positive", m.residual_tolerance);
+    try {
+      m.computed_torque.validate();
+    } catch (const std::exception& e) {
+      throw ConfigError(std::string("config: model_check.computed_torque: ") + e.what());
+    }
+  }
   try {
     tcac.validate();
     ac.validate();
@@ -229,6 +264,19 @@ Json toJson(const StewartScenarioConfig& c) {
   for (const auto& g : c.gain_set_overrides) sets[g.name] = {{"note", g.note}, {"tcac", g.tcac}, {"ac", g.ac}};
   j[kGainSetsKey] = sets;
   j["recovery_band"] = {{"position_m", c.recovery_band.position_m}, {"angle_rad", c.recovery_band.angle_rad}};
+  {
+    const auto& m = c.model_check;
+    j["model_check"] = {{"enabled", m.enabled},
+                        {"computed_torque", toOrdered(m.computed_torque)},
+                        {"amplitude", m.amplitude},
+                        {"frequency", m.frequency},
+                        {"t_end", m.t_end},
+                        {"settle_time", m.settle_time},
+                        {"tracking_tolerance", m.tracking_tolerance},
+                        {"jacobian_tolerance", m.jacobian_tolerance},
+                        {"residual_tolerance", m.residual_tolerance}};
+  }
+  j["fault"] = toString(c.fault);
   j["solver"] = engine::toString(c.solver);
   j["solver_iterations"] = c.solver_iterations;
   j["erp"] = c.erp;
@@ -238,6 +286,7 @@ Json toJson(const StewartScenarioConfig& c) {
   j["divergence_limit"] = c.divergence_limit;
   j["condition_warning"] = c.condition_warning;
   j["enforce_leg_limits"] = c.enforce_leg_limits;
+  j["leg_stroke_limits"] = c.leg_stroke_limits;
   j["csv_stride"] = c.csv_stride;
   j["camera"] = toOrdered(c.camera);
   return j;
@@ -266,7 +315,17 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
     c.divergence_limit = j.at("divergence_limit").get<double>();
     c.condition_warning = j.at("condition_warning").get<double>();
     c.enforce_leg_limits = j.at("enforce_leg_limits").get<bool>();
+    c.leg_stroke_limits = j.at("leg_stroke_limits").get<bool>();
     c.csv_stride = j.at("csv_stride").get<int>();
+    const Json& m = j.at("model_check");
+    c.model_check.enabled = m.at("enabled").get<bool>();
+    c.model_check.amplitude = m.at("amplitude").get<std::vector<double>>();
+    c.model_check.frequency = m.at("frequency").get<double>();
+    c.model_check.t_end = m.at("t_end").get<double>();
+    c.model_check.settle_time = m.at("settle_time").get<double>();
+    c.model_check.tracking_tolerance = m.at("tracking_tolerance").get<double>();
+    c.model_check.jacobian_tolerance = m.at("jacobian_tolerance").get<double>();
+    c.model_check.residual_tolerance = m.at("residual_tolerance").get<double>();
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(std::string("config: ") + e.what());
   }
@@ -276,6 +335,9 @@ StewartScenarioConfig stewartConfigFromJson(const Json& j) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("config: ") + e.what());
   }
+  c.fault = parseStewartFault(j.at("fault").get<std::string>());
+  c.model_check.computed_torque =
+      fromOrdered<control::StewartComputedTorqueParams>(j.at("model_check").at("computed_torque"), "model_check.computed_torque");
   c.tcac = fromOrdered<control::TcacParams>(j.at("tcac"), "tcac");
   c.ac = fromOrdered<control::AcParams>(j.at("ac"), "ac");
   c.camera = fromOrdered<engine::Camera>(j.at("camera"), "camera");

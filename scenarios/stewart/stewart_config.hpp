@@ -8,6 +8,7 @@
 // measured from the neutral height: the paper's q(0) and qd are offsets from the home
 // pose (docs/stewart.md).
 
+#include "control/stewart_computed_torque.hpp"
 #include "control/stewart_controllers.hpp"
 #include "engine/camera.hpp"
 #include "engine/loop_closure.hpp"
@@ -40,6 +41,48 @@ struct StewartGainSet {
   Json tcac = Json::object();  ///< override of the base tcac parameters ({} = Table 1)
   Json ac = Json::object();    ///< override of the base ac parameters
 };
+
+/// The end-to-end check that the analytic model (control/stewart_dynamics.hpp), the leg
+/// Jacobian and the Bullet plant agree: a computed-torque controller with the exact model
+/// (control/stewart_computed_torque.hpp; NOT from the paper) tracks a smooth trajectory
+/// near home, written to <out>/model_check/ct/. With an exact model the closed loop is the
+/// linear error dynamics e'' + K_D e' + K_P e = 0, so the tracking error is set only by
+/// what the model and the plant disagree on. CHOSEN throughout (the paper has no such run).
+struct StewartModelCheck {
+  bool enabled = true;
+  /// Gains of the computed-torque law (critically damped, omega_n = 10 rad/s).
+  control::StewartComputedTorqueParams computed_torque;
+  /// q_des(t) = amplitude (1 - cos(2 pi frequency t)) per axis [m, rad]: starts at home at
+  /// rest, swings 2 x 0.1 m / 0.1 rad at 0.5 Hz (leg rates ~0.4 m/s), far from singularities
+  /// (the straight path of section 4 crosses det J_L = 0, docs/stewart_kinematics.md).
+  std::vector<double> amplitude{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
+  double frequency = 0.5;  ///< [Hz]
+  double t_end = 2.0;      ///< [s]
+  /// The check holds when, after settle_time, every |q - q_des| stays below
+  /// tracking_tolerance [m or rad], Bullet's leg rates equal J_L q' to
+  /// jacobian_tolerance (relative to the largest leg rate; with the mass-metric velocity
+  /// projection they agree to rounding, otherwise to O(dt)), and Bullet's one-step
+  /// task-space accelerations equal the model's to residual_tolerance (RMS, relative; the
+  /// step is first order: O(dt) of the motion's jerk over its acceleration). Measured with
+  /// the defaults at dt = 1 ms (docs/stewart.md): tracking 9.2e-5 (it halves with dt: the
+  /// law is held over a step of semi-implicit Euler), residual 2.9e-4, Jacobian 2e-15; the
+  /// tolerances leave a margin of 3 (tracking), 30 and 1e8 over them, and each is exceeded
+  /// by the faults of StewartFault (tests/test_stewart_scenario.cpp).
+  double settle_time = 0.5;           ///< [s]
+  double tracking_tolerance = 3e-4;   ///< [m or rad]
+  double jacobian_tolerance = 1e-6;   ///< relative
+  double residual_tolerance = 1e-2;   ///< relative RMS
+};
+
+/// What a run is given wrong on purpose, to show that the checks can fail ("none" in
+/// every real run; the tests build the scenario with each one):
+///   "jacobian":         the controllers receive J_L with its angular columns 10 % too large;
+///   "platform_inertia": the Bullet platform's inertia is ten times the preset's (the
+///                       controllers and the analytic model keep the preset's);
+///   "regressor_sign":   the controllers receive -Y(q) (gravity compensation inverted).
+enum class StewartFault { kNone, kJacobian, kPlatformInertia, kRegressorSign };
+StewartFault parseStewartFault(const std::string& name);
+std::string toString(StewartFault fault);
 
 /// The default gain sets, Table 1's and the scaled one, side by side in one run:
 ///   "table1": Table 1 unchanged (no override).
@@ -82,6 +125,10 @@ struct StewartScenarioConfig {
   std::vector<StewartGainSet> gain_set_overrides = defaultStewartGainSets();
   /// Band of the impulse recovery time (stewart_recovery.hpp): CHOSEN 1 mm / 1 mrad.
   RecoveryBand recovery_band;
+  /// The computed-torque model check (its own run, outside the gain sets).
+  StewartModelCheck model_check;
+  /// A wrong ingredient on purpose (tests only); "none" by default.
+  StewartFault fault = StewartFault::kNone;
 
   /// Bullet's constraint solver for the six loop closures. CHOSEN from the measurements
   /// in docs/stewart.md (loop-closure error and speed per setting).
@@ -111,6 +158,11 @@ struct StewartScenarioConfig {
   /// (docs/stewart.md). The Bullet legs have no stroke limit either; leaving the preset's
   /// range is reported, and is an error only when this is true.
   bool enforce_leg_limits = false;
+  /// CHOSEN off, as in the paper's model: when true, each prismatic leg joint gets Bullet
+  /// joint limits at the preset's [leg_length_min, leg_length_max] (a unilateral
+  /// constraint, btMultiBodyJointLimitConstraint): the telescope's stroke is enforced by
+  /// the physics instead of only reported (summary leg_lengths).
+  bool leg_stroke_limits = false;
   /// Write every n-th step to data.csv (metrics use every step).
   int csv_stride = 1;
   /// Camera for --frames: CHOSEN to see the whole platform from the side.

@@ -1,5 +1,6 @@
 #include "scenarios/stewart/stewart_run.hpp"
 
+#include "control/stewart_computed_torque.hpp"
 #include "control/stewart_gravity.hpp"
 #include "control/stewart_kinematics.hpp"
 #include "engine/errors.hpp"
@@ -13,13 +14,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 #include <variant>
 
 namespace fbsim::scenario {
 namespace {
 
+using control::StewartMatrix6;
 using control::StewartVector6;
 
 StewartVector6 toVector6(const std::vector<double>& v) { return Eigen::Map<const StewartVector6>(v.data()); }
@@ -44,11 +48,27 @@ std::optional<double> worstOf(const std::vector<std::optional<double>>& times) {
   return worst;
 }
 
-// Both controllers share one step signature; this picks one by run name.
+// The model check's reference, q_des = a (1 - cos(w t)) per axis, with its derivatives.
+control::StewartDesiredMotion modelCheckDesired(const StewartModelCheck& m, double t) {
+  const double w = 2.0 * M_PI * m.frequency;
+  control::StewartDesiredMotion d;
+  for (int a = 0; a < 6; ++a) {
+    const double amp = m.amplitude[static_cast<std::size_t>(a)];
+    d.q(a) = amp * (1.0 - std::cos(w * t));
+    d.qdot(a) = amp * w * std::sin(w * t);
+    d.qddot(a) = amp * w * w * std::cos(w * t);
+  }
+  return d;
+}
+
+// The three controllers share one step signature; this picks one by run name.
+enum class ControllerKind { kTcac, kAc, kComputedTorque };
+
 class AnyController {
  public:
-  AnyController(const StewartScenarioConfig& c, const std::string& gain_set, bool tcac)
-      : impl_(make(c, gain_set, tcac)) {}
+  AnyController(const StewartScenarioConfig& c, const std::string& gain_set, ControllerKind kind,
+                const control::StewartGeometry& model)
+      : impl_(make(c, gain_set, kind, model)) {}
   control::StewartControllerOutput step(double t, double dt, const control::StewartControllerInput& in) {
     return std::visit([&](auto& c) { return c.step(t, dt, in); }, impl_);
   }
@@ -58,19 +78,51 @@ class AnyController {
   double tauMax() const {
     return std::visit([](const auto& c) { return c.params().actuator.tau_max; }, impl_);
   }
+  /// Bound (39); NaN for the computed-torque law, which has none.
   double bound39(double zeta_J, double zeta_Y) const {
-    return std::visit([&](const auto& c) { return control::computeTauBound39(c.params(), zeta_J, zeta_Y); }, impl_);
+    return std::visit(
+        [&](const auto& c) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(c)>, control::StewartComputedTorqueController>)
+            return std::numeric_limits<double>::quiet_NaN();
+          else
+            return control::computeTauBound39(c.params(), zeta_J, zeta_Y);
+        },
+        impl_);
   }
-  const control::StewartAdaptiveLawParams& adaptation() const {
-    return std::visit([](const auto& c) -> const control::StewartAdaptiveLawParams& { return c.params().adaptation; },
-                      impl_);
+  /// The adaptive law's bounds; for the computed-torque law (no adaptation) the bounds
+  /// are its model's own masses.
+  control::StewartAdaptiveLawParams adaptation() const {
+    return std::visit(
+        [](const auto& c) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(c)>, control::StewartComputedTorqueController>) {
+            control::StewartAdaptiveLawParams a;
+            a.phi_lo = a.phi_hi = a.phihat0 = control::stewartMassParameters(c.model());
+            return a;
+          } else {
+            return c.params().adaptation;
+          }
+        },
+        impl_);
+  }
+  /// The computed-torque controller, or nullptr.
+  const control::StewartComputedTorqueController* computedTorque() const {
+    return std::get_if<control::StewartComputedTorqueController>(&impl_);
   }
 
  private:
-  using Impl = std::variant<control::TcacController, control::AcController>;
-  static Impl make(const StewartScenarioConfig& c, const std::string& gain_set, bool tcac) {
-    if (tcac) return Impl(std::in_place_type<control::TcacController>, c.tcacParams(gain_set));
-    return Impl(std::in_place_type<control::AcController>, c.acParams(gain_set));
+  using Impl = std::variant<control::TcacController, control::AcController, control::StewartComputedTorqueController>;
+  static Impl make(const StewartScenarioConfig& c, const std::string& gain_set, ControllerKind kind,
+                   const control::StewartGeometry& model) {
+    if (kind == ControllerKind::kTcac) return Impl(std::in_place_type<control::TcacController>, c.tcacParams(gain_set));
+    if (kind == ControllerKind::kAc) return Impl(std::in_place_type<control::AcController>, c.acParams(gain_set));
+    control::StewartComputedTorqueParams p = c.model_check.computed_torque;
+    p.gravity = c.gravity;
+    control::StewartDynamicsOptions o;
+    o.gravity = c.gravity;
+    Impl impl(std::in_place_type<control::StewartComputedTorqueController>, p, model, o);
+    std::get<control::StewartComputedTorqueController>(impl).setDesiredTrajectory(
+        [m = c.model_check](double t) { return modelCheckDesired(m, t); });
+    return impl;
   }
   Impl impl_;
 };
@@ -81,14 +133,25 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
                             const std::string& run_name, const std::filesystem::path& out_dir,
                             engine::FrameRecorder* recorder, bool show_progress) {
   config.validate();
-  if (run_name != "tcac" && run_name != "ac" && run_name != "tcac_impulse" && run_name != "ac_impulse")
-    throw ConfigError("runStewart: unknown run '" + run_name + "' (tcac, ac, tcac_impulse, ac_impulse)");
-  (void)config.gainSet(gain_set);
+  const bool model_check = gain_set == kStewartModelCheckSet;
+  if (model_check ? run_name != "ct"
+                  : run_name != "tcac" && run_name != "ac" && run_name != "tcac_impulse" && run_name != "ac_impulse")
+    throw ConfigError("runStewart: unknown run '" + gain_set + "/" + run_name +
+                      "' (<gain set>/{tcac, ac, tcac_impulse, ac_impulse} or model_check/ct)");
+  if (!model_check) (void)config.gainSet(gain_set);
   const std::string full_name = gain_set + "/" + run_name;
   const bool tcac = run_name.rfind("tcac", 0) == 0;
   const bool with_impulse = run_name.find("_impulse") != std::string::npos;
+  const ControllerKind kind = model_check ? ControllerKind::kComputedTorque
+                                          : (tcac ? ControllerKind::kTcac : ControllerKind::kAc);
+  // `geometry` is what the controllers and the analytic model believe; `plant` is what
+  // Bullet simulates (the same, unless a fault says otherwise).
   const auto geometry =
       control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, config.geometry));
+  control::StewartGeometry plant = geometry;
+  if (config.fault == StewartFault::kPlatformInertia) plant.platform_inertia_principal *= 10.0;
+  const double t_end = model_check ? config.model_check.t_end : config.t_end;
+  const StewartVector6 q_start = model_check ? StewartVector6::Zero() : toVector6(config.q0);
 
   engine::WorldConfig wc;
   wc.dt = config.dt;
@@ -99,13 +162,18 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   wc.max_applied_impulse = config.max_applied_impulse;
   engine::World world(wc);
   engine::StewartModelOptions mo;
-  mo.q_initial = toVector6(config.q0);
+  mo.q_initial = q_start;
   mo.enforce_leg_limits = config.enforce_leg_limits;
-  engine::StewartModel model(geometry, world, mo);
-  AnyController controller(config, gain_set, tcac);
+  mo.leg_stroke_limits = config.leg_stroke_limits;
+  engine::StewartModel model(plant, world, mo);
+  AnyController controller(config, gain_set, kind, geometry);
 
-  const StewartVector6 qd = toVector6(config.qd);
-  const long n_steps = std::lround(config.t_end / config.dt);
+  // The pose the error is measured against: the set point, or the model check's reference.
+  const StewartVector6 qd_fixed = toVector6(config.qd);
+  auto desiredAt = [&](double t) -> StewartVector6 {
+    return model_check ? StewartVector6(modelCheckDesired(config.model_check, t).q) : qd_fixed;
+  };
+  const long n_steps = std::lround(t_end / config.dt);
   std::filesystem::create_directories(out_dir);
   std::vector<std::string> columns{"t"};
   for (const char* a : kAxes) columns.push_back(a);
@@ -140,7 +208,18 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
 
   std::string stop_reason;  // empty: the run reached t_end
   double stopped_at = 0.0;
-  Progress progress(full_name, config.t_end);
+  Progress progress(full_name, t_end);
+  // Model consistency (every run): Bullet's leg rates against J_L q' with the Jacobian the
+  // controller was given; for the computed-torque run also Bullet's one-step task-space
+  // acceleration against the analytic model's M^-1 (J_L^T tau - C q' - G).
+  double jac_mismatch_max = 0.0, leg_rate_max = 0.0;
+  double residual_sq = 0.0, accel_sq = 0.0, residual_max_rel = 0.0;
+  long residual_samples = 0;
+  double tracking_after_settle = 0.0;
+  // The model's q'' of the previous step and the q' it started from (has_pending: set).
+  bool has_pending = false;
+  StewartVector6 pending_accel = StewartVector6::Zero(), pending_qdot = StewartVector6::Zero();
+
   control::StewartKinematicsData kin;
   StewartVector6 q_prev = mo.q_initial;
   std::vector<engine::PlacedGeometry> scene;
@@ -150,7 +229,21 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     const double t = world.time();
     const engine::StewartTaskState s = model.measureTask(&q_prev);
     q_prev = s.q;
+    const StewartVector6 qd = desiredAt(t);
     const StewartVector6 e = s.q - qd;
+    if (k > 0 && s.qd.allFinite()) {
+      if (has_pending) {
+        const StewartVector6 a_bullet = (s.qd - pending_qdot) / config.dt;
+        const double r = (a_bullet - pending_accel).norm();
+        residual_sq += r * r;
+        accel_sq += pending_accel.squaredNorm();
+        residual_max_rel = std::max(residual_max_rel, r / std::max(pending_accel.norm(), 1e-12));
+        ++residual_samples;
+        has_pending = false;
+      }
+      if (model_check && t >= config.model_check.settle_time - 1e-12)
+        tracking_after_settle = std::max(tracking_after_settle, e.cwiseAbs().maxCoeff());
+    }
     const double loop = model.loopClosureError();
     max_loop = std::max(max_loop, loop);
     // A run that leaves the valid range is stopped here and reported as such: the data
@@ -185,12 +278,26 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     if (k == n_steps) break;
 
     control::computeStewartLegJacobian(geometry, s.q, kin);
-    const auto Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
-    control::StewartControllerInput in{s.q, s.qd, qd, kin.J_L_q, Y};
+    control::StewartRegressor Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
+    // What the controller is given (a fault makes it wrong on purpose).
+    StewartMatrix6 J_given = kin.J_L_q;
+    if (config.fault == StewartFault::kJacobian) J_given.rightCols<3>() *= 1.1;
+    if (config.fault == StewartFault::kRegressorSign) Y = -Y;
+    {
+      // Bullet's leg rates against the given Jacobian times Bullet's task rates.
+      const StewartVector6 Ld = model.legRates();
+      leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
+      jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qd).cwiseAbs().maxCoeff());
+    }
+    control::StewartControllerInput in{s.q, s.qd, qd, J_given, Y};
     control::StewartControllerOutput out;
     try {
       out = controller.step(t, config.dt, in);
     } catch (const std::domain_error& err) {
+      stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
+      stopped_at = t;
+      break;
+    } catch (const control::StewartSingularityError& err) {
       stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
       stopped_at = t;
       break;
@@ -227,6 +334,14 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     }
     max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
     model.addLegForces(tau_applied);
+    if (const auto* ct = controller.computedTorque()) {
+      // The analytic model's acceleration under the force Bullet receives, with the model's
+      // own (correct) J_L: compared with Bullet's at the next sample.
+      const auto& m = ct->lastTerms().model;
+      pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qd - m.G);
+      pending_qdot = s.qd;
+      has_pending = true;
+    }
 
     if (k % config.csv_stride == 0) {
       std::vector<double> row{t};
@@ -271,10 +386,12 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   Json summary;
   summary["run"] = full_name;
   summary["gain_set"] = gain_set;
-  summary["controller"] = tcac ? "TCAC (17), (19)-(21)" : "AC (22), (19)-(21)";
+  summary["controller"] = model_check ? "computed torque with the exact analytic model (not in the paper)"
+                                      : (tcac ? "TCAC (17), (19)-(21)" : "AC (22), (19)-(21)");
+  summary["fault"] = toString(config.fault);
   summary["impulse"] = with_impulse;
   summary["geometry"] = config.geometry;
-  summary["t_end_s"] = roundForOutput(config.t_end);
+  summary["t_end_s"] = roundForOutput(t_end);
   summary["dt_s"] = roundForOutput(config.dt);
   summary["outcome"] = stop_reason.empty() ? "completed" : "stopped";
   summary["stop_reason"] = stop_reason.empty() ? Json(nullptr) : Json(stop_reason);
@@ -396,6 +513,36 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   legs["preset_range_m"] = {roundForOutput(geometry.leg_length_min), roundForOutput(geometry.leg_length_max)};
   legs["left_preset_range"] = leg_min < geometry.leg_length_min || leg_max > geometry.leg_length_max;
   summary["leg_lengths"] = legs;
+  {
+    // Does the Bullet plant behave as the analytic model and the given Jacobian say?
+    Json mc;
+    const double jac_rel = leg_rate_max > 0.0 ? jac_mismatch_max / leg_rate_max : 0.0;
+    mc["definition"] =
+        "jacobian: max_t |L'_bullet - J_L q'|_inf / max_t |L'_bullet|_inf with the J_L the controller was given; "
+        "residual (computed-torque run): RMS over the steps of |q''_bullet - q''_model| over RMS |q''_model|, "
+        "q''_bullet = (q'(t + dt) - q'(t)) / dt, q''_model = M^-1 (J_L^T tau - C q' - G) of the analytic model at "
+        "the measured state under the applied force; tracking (computed-torque run): max |q - q_des| after "
+        "settle_time";
+    mc["jacobian_relative_mismatch"] = roundForOutput(jac_rel);
+    mc["jacobian_tolerance"] = roundForOutput(config.model_check.jacobian_tolerance);
+    bool holds = jac_rel <= config.model_check.jacobian_tolerance;
+    mc["jacobian_agrees"] = holds;
+    if (model_check) {
+      const double rms = accel_sq > 0.0 ? std::sqrt(residual_sq / accel_sq) : 0.0;
+      mc["residual_relative_rms"] = roundForOutput(rms);
+      mc["residual_relative_max"] = roundForOutput(residual_max_rel);
+      mc["residual_samples"] = residual_samples;
+      mc["residual_tolerance"] = roundForOutput(config.model_check.residual_tolerance);
+      mc["residual_agrees"] = rms <= config.model_check.residual_tolerance;
+      mc["tracking_max_after_settle"] = roundForOutput(tracking_after_settle);
+      mc["settle_time_s"] = roundForOutput(config.model_check.settle_time);
+      mc["tracking_tolerance"] = roundForOutput(config.model_check.tracking_tolerance);
+      mc["tracking_agrees"] = tracking_after_settle <= config.model_check.tracking_tolerance;
+      holds = holds && mc["residual_agrees"].get<bool>() && mc["tracking_agrees"].get<bool>() && stop_reason.empty();
+    }
+    mc["holds"] = holds;
+    summary["model_consistency"] = mc;
+  }
   // No wall-clock numbers here (they go to timing.json): summary.json is the same bytes
   // for the same config.
   writeJson(out_dir / "summary.json", summary);
@@ -612,10 +759,12 @@ Json compareStewartRuns(const std::vector<StewartRunResult>& runs, const Stewart
                     {"t_off_s", roundForOutput(config.impulse.t_off)}};
   cmp["recovery_band"] = {{"position_m", roundForOutput(config.recovery_band.position_m)},
                           {"angle_rad", roundForOutput(config.recovery_band.angle_rad)}};
-  // Gain sets in the order of their first run.
+  cmp["fault"] = toString(config.fault);
+  // Gain sets in the order of their first run (the model check is not one).
   std::vector<std::string> order;
   for (const auto& r : runs)
-    if (std::find(order.begin(), order.end(), r.gain_set) == order.end()) order.push_back(r.gain_set);
+    if (r.gain_set != kStewartModelCheckSet && std::find(order.begin(), order.end(), r.gain_set) == order.end())
+      order.push_back(r.gain_set);
   Json sets = Json::object();
   for (const auto& name : order) {
     std::vector<const StewartRunResult*> of_set;
@@ -636,6 +785,43 @@ Json compareStewartRuns(const std::vector<StewartRunResult>& runs, const Stewart
     side.push_back(row);
   }
   cmp["claims"] = side;
+  // Model consistency: does the plant behave as the model and the Jacobians say? The
+  // computed-torque run decides it; every run's Jacobian check counts too.
+  {
+    Json mc;
+    mc["definition"] =
+        "the Bullet plant agrees with the analytic model (control/stewart_dynamics) and the leg Jacobian the "
+        "controllers are given: computed torque with the exact model tracks model_check's trajectory within "
+        "tracking_tolerance after settle_time, its one-step task accelerations equal the model's within "
+        "residual_tolerance (RMS, relative), and in every run Bullet's leg rates equal J_L q' within "
+        "jacobian_tolerance";
+    const StewartRunResult* ct = nullptr;
+    bool jac_ok = true;
+    std::ostringstream ev;
+    for (const auto& r : runs) {
+      if (r.gain_set == kStewartModelCheckSet) ct = &r;
+      const Json& m = r.summary["model_consistency"];
+      if (!m["jacobian_agrees"].get<bool>()) {
+        jac_ok = false;
+        ev << (ev.tellp() > 0 ? "; " : "") << r.name << ": leg rates differ from J_L q' by "
+           << num(m["jacobian_relative_mismatch"]) << " (relative)";
+      }
+    }
+    if (ct) {
+      const Json& m = ct->summary["model_consistency"];
+      ev << (ev.tellp() > 0 ? "; " : "") << "computed torque: tracking error after " << num(m["settle_time_s"])
+         << " s " << num(m["tracking_max_after_settle"]) << " (tolerance " << num(m["tracking_tolerance"])
+         << "), acceleration residual RMS " << num(m["residual_relative_rms"]) << " (tolerance "
+         << num(m["residual_tolerance"]) << ")";
+      if (!ct->series.completed) ev << ", stopped at " << num(ct->series.stopped_at_s) << " s: " << ct->series.stop_reason;
+      mc["holds"] = jac_ok && m["holds"].get<bool>();
+    } else {
+      ev << (ev.tellp() > 0 ? "; " : "") << "no computed-torque run (model_check.enabled = false)";
+      mc["holds"] = jac_ok ? Json("not measured") : Json(false);
+    }
+    mc["evidence"] = ev.str();
+    cmp["model_consistency"] = mc;
+  }
   return cmp;
 }
 
@@ -654,6 +840,15 @@ StewartScenarioResult runStewartScenario(const StewartScenarioConfig& config, co
       timing[name] = {{"steps", r.steps}, {"wall_s", r.wall_seconds}, {"steps_per_second", r.steps_per_second}};
       result.runs.push_back(std::move(r));
     }
+  }
+  if (config.model_check.enabled) {
+    const std::string name = std::string(kStewartModelCheckSet) + "/ct";
+    std::unique_ptr<engine::FrameRecorder> recorder = recorders ? recorders(name) : nullptr;
+    auto r = runStewart(config, kStewartModelCheckSet, "ct", out_dir / kStewartModelCheckSet / "ct", recorder.get(),
+                        show_progress);
+    if (recorder) recorder->finish();
+    timing[name] = {{"steps", r.steps}, {"wall_s", r.wall_seconds}, {"steps_per_second", r.steps_per_second}};
+    result.runs.push_back(std::move(r));
   }
   result.comparison = compareStewartRuns(result.runs, config);
   result.timing = timing;
@@ -725,6 +920,10 @@ std::string formatStewartReport(const StewartScenarioResult& result) {
     }
     os << "\n";
   }
+  const Json& mc = cmp["model_consistency"];
+  os << "model consistency (Bullet plant vs analytic model and Jacobian): "
+     << (mc["holds"].is_string() ? mc["holds"].get<std::string>() : mc["holds"].dump()) << "\n  "
+     << mc["evidence"].get<std::string>() << "\n";
   return os.str();
 }
 

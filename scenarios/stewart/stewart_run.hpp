@@ -18,6 +18,10 @@
 
 namespace fbsim::scenario {
 
+/// The pseudo gain set of the computed-torque model check: its one run is "model_check/ct",
+/// written to <out>/model_check/ct/ (config model_check).
+inline constexpr const char* kStewartModelCheckSet = "model_check";
+
 struct StewartRunResult {
   std::string gain_set;  ///< e.g. "table1"
   std::string run;       ///< tcac, ac, tcac_impulse, ac_impulse
