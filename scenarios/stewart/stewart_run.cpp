@@ -163,7 +163,9 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   engine::World world(wc);
   engine::StewartModelOptions mo;
   mo.q_initial = q_start;
-  mo.enforce_leg_limits = config.enforce_leg_limits;
+  // With the stroke enforced by the physics, a start outside it is refused up front (a
+  // joint limit violated at t = 0 would yank the legs and tear the chain apart).
+  mo.enforce_leg_limits = config.enforce_leg_limits || config.leg_stroke_limits;
   mo.leg_stroke_limits = config.leg_stroke_limits;
   engine::StewartModel model(plant, world, mo);
   AnyController controller(config, gain_set, kind, geometry);
