@@ -1,7 +1,11 @@
 #include "control/stewart_geometry.hpp"
 
+#include "control/stewart_kinematics.hpp"
+
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +13,7 @@
 #include <numbers>
 #include <sstream>
 #include <string_view>
+#include <system_error>
 
 namespace fbsim::control {
 namespace {
@@ -133,6 +138,31 @@ void checkLegPart(const StewartLegPart& part, const std::string& source, const s
          "must lie in [0, length = " + num(part.length) + "] (got " + num(part.com_from_joint) + ")");
 }
 
+// Six joint points must not collapse: with all of them on fewer than three distinct
+// points, or all on one line, the platform turns freely about that line whatever the leg
+// lengths (J_L is exactly singular). `tol` is relative to the points' spread.
+void checkJointSpread(const StewartPoints& p, const std::string& source, const std::string& name) {
+  double spread = 0.0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j) spread = std::max(spread, (p.col(i) - p.col(j)).norm());
+  if (!(spread > 0.0)) fail(source, name, "all six joints are at one point (" + num(p(0, 0)) + ", " + num(p(1, 0)) + ", " + num(p(2, 0)) + ")");
+  const double tol = kStewartJointCoincidenceTolerance * spread;
+  int distinct = 0;
+  for (int i = 0; i < 6; ++i) {
+    bool seen = false;
+    for (int j = 0; j < i && !seen; ++j) seen = (p.col(i) - p.col(j)).norm() <= tol;
+    distinct += seen ? 0 : 1;
+  }
+  if (distinct < 3)
+    fail(source, name, "the six joints are at only " + std::to_string(distinct) +
+                           " distinct points (at least 3 not on one line are needed, else the platform turns freely)");
+  const Eigen::Matrix<double, 3, 6> centred = p.colwise() - p.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 6>> svd(centred);
+  const Eigen::Vector3d s = svd.singularValues();
+  if (!(s(1) > kStewartJointCoincidenceTolerance * s(0)))
+    fail(source, name, "all six joints lie on one line (the platform turns freely about it)");
+}
+
 }  // namespace
 
 StewartPoints lebret36BaseJoints(const Lebret36Parameters& p) {
@@ -192,6 +222,24 @@ void validateStewartGeometry(const StewartGeometry& g, const std::string& source
       fail(source, "appendix_3_6", "a, b, d must be finite and > 0 (got " + num(p.a) + ", " + num(p.b) + ", " +
                                        num(p.d) + ")");
   }
+  // Degenerate joint layouts (coincident or collinear joints, the same leg twice).
+  checkJointSpread(g.p_WB, source, "base_joints_W");
+  checkJointSpread(g.p_PT, source, "platform_joints_P");
+  {
+    double base_spread = 0.0, platform_spread = 0.0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        base_spread = std::max(base_spread, (g.p_WB.col(i) - g.p_WB.col(j)).norm());
+        platform_spread = std::max(platform_spread, (g.p_PT.col(i) - g.p_PT.col(j)).norm());
+      }
+    for (int i = 0; i < 6; ++i)
+      for (int j = i + 1; j < 6; ++j)
+        if ((g.p_WB.col(i) - g.p_WB.col(j)).norm() <= kStewartJointCoincidenceTolerance * base_spread &&
+            (g.p_PT.col(i) - g.p_PT.col(j)).norm() <= kStewartJointCoincidenceTolerance * platform_spread)
+          fail(source, "base_joints_W, platform_joints_P",
+               "legs " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
+                   " join the same base and platform points (the same leg twice: J_L is singular)");
+  }
   // Every leg must be inside its limits at the home pose.
   const StewartPoints p_WT = stewartPlatformJointsWorld(g, StewartVector6::Zero());
   for (int i = 0; i < 6; ++i) {
@@ -201,6 +249,17 @@ void validateStewartGeometry(const StewartGeometry& g, const std::string& source
                                             " m at the home pose, outside [" + num(g.leg_length_min) + ", " +
                                             num(g.leg_length_max) + "]");
   }
+  // The home pose must be well away from a singularity: cond(J_L(0)) against a limit.
+  double cond = 0.0;
+  try {
+    cond = stewartConditionNumber(stewartLegJacobian(g, StewartVector6::Zero()));
+  } catch (const StewartSingularityError& e) {
+    fail(source, "base_joints_W, platform_joints_P, neutral_height", std::string("home pose is singular: ") + e.what());
+  }
+  if (!(cond <= kStewartMaxHomeConditionNumber))
+    fail(source, "base_joints_W, platform_joints_P, neutral_height",
+         "the leg Jacobian J_L is (nearly) singular at the home pose: condition number " + num(cond) +
+             " is above the limit " + num(kStewartMaxHomeConditionNumber));
 }
 
 StewartGeometry stewartGeometryFromJson(const json& j, const std::string& source) {
@@ -247,16 +306,65 @@ StewartGeometry stewartGeometryFromJson(const json& j, const std::string& source
   return g;
 }
 
-StewartGeometry loadStewartGeometry(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw StewartGeometryError("stewart geometry '" + path + "': cannot open file");
+StewartGeometry stewartGeometryFromText(const std::string& text, const std::string& source) {
+  const std::string where = "stewart geometry '" + source + "': ";
+  // Refuse deep nesting before nlohmann sees it (copies and dumps recurse per level);
+  // brackets inside strings do not count.
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kStewartMaxJsonDepth) {
+        const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(i), '\n');
+        throw StewartGeometryError(where + "line " + std::to_string(line) + ": arrays/objects nested deeper than " +
+                                   std::to_string(kStewartMaxJsonDepth) + " levels");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
   json j;
   try {
-    in >> j;
+    j = json::parse(text);
+  } catch (const json::out_of_range& e) {
+    // nlohmann's "number overflow parsing '1e400'" has no position.
+    throw StewartGeometryError(where + "not valid JSON: a number is out of the range of a double: " + e.what());
   } catch (const json::exception& e) {
-    throw StewartGeometryError("stewart geometry '" + path + "': not valid JSON: " + e.what());
+    throw StewartGeometryError(where + "not valid JSON: " + e.what());
   }
-  return stewartGeometryFromJson(j, path);
+  return stewartGeometryFromJson(j, source);
+}
+
+StewartGeometry loadStewartGeometry(const std::string& path) {
+  const std::string where = "stewart geometry '" + path + "': ";
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw StewartGeometryError(where + "cannot open file (no such file)");
+  if (std::filesystem::is_directory(status)) throw StewartGeometryError(where + "is a folder, not a geometry file");
+  if (!std::filesystem::is_regular_file(status)) throw StewartGeometryError(where + "is not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kStewartMaxFileBytes)
+    throw StewartGeometryError(where + "file is " + std::to_string(size) + " bytes, more than the limit of " +
+                               std::to_string(kStewartMaxFileBytes) + " bytes");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StewartGeometryError(where + "cannot open file");
+  std::string text(static_cast<std::size_t>(kStewartMaxFileBytes) + 1, '\0');
+  try {
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  } catch (const std::exception& e) {
+    throw StewartGeometryError(where + "cannot read file: " + e.what());
+  }
+  if (in.bad()) throw StewartGeometryError(where + "cannot read file (read error)");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kStewartMaxFileBytes)
+    throw StewartGeometryError(where + "file is more than the limit of " + std::to_string(kStewartMaxFileBytes) + " bytes");
+  return stewartGeometryFromText(text, path);
 }
 
 std::string stewartPresetPath(const std::string& assets_dir, const std::string& name) {

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -81,17 +82,38 @@ struct StewartGeometry {
   std::optional<Lebret36Parameters> lebret36;  ///< set when the geometry is the Appendix 3-6 platform
 };
 
+/// Limits of the geometry reader and validator (docs/reliability.md, "Parsers").
+/// A geometry file is about 2 kB; larger than this is not a geometry file.
+inline constexpr std::uintmax_t kStewartMaxFileBytes = 1u << 20;  // 1 MiB
+/// Deepest nesting of arrays/objects in a geometry file (the format nests 3 levels).
+inline constexpr int kStewartMaxJsonDepth = 16;
+/// Largest condition number sigma_max / sigma_min of J_L at the home pose q = 0 (J_L mixes
+/// m/m and m/rad columns, so the number is in those units). The presets have 1.90
+/// (mathworks) and 1.93 (lebret36); an exactly singular layout gives 1e15 or more from
+/// rounding alone. At 1e6 a leg force solved through J_L^-T still keeps about 10 of the
+/// 16 significant digits, and a platform a thousand times smaller than the presets
+/// (cond grows about as 1 / platform radius) stays below it.
+inline constexpr double kStewartMaxHomeConditionNumber = 1e6;
+/// Two joint points closer than this times the spread of their six points count as one.
+inline constexpr double kStewartJointCoincidenceTolerance = 1e-9;
+
 /// Mass parameter vector phi = [platform mass, upper-leg part mass, lower-leg part mass]
 /// (paper (3), one leg's part masses; all legs equal).
 Eigen::Vector3d stewartMassParameters(const StewartGeometry& geometry);
 
 /// Loads and validates a geometry file (format: docs/stewart_kinematics.md).
 /// @throws StewartGeometryError naming the file and the field when the file is missing,
-///   unreadable, not JSON, has a missing/unknown/wrongly typed or sized field, a
-///   non-positive mass/length/inertia, inertia violating the triangle inequality, a COM
-///   outside its part, base joints off z = 0, bad leg limits, or home-pose leg lengths
-///   outside the limits.
+///   a folder, larger than kStewartMaxFileBytes, unreadable, not JSON (nested deeper than
+///   kStewartMaxJsonDepth, a number beyond a double's range), has a missing/unknown/
+///   wrongly typed or sized field, a non-positive mass/length/inertia, inertia violating
+///   the triangle inequality, a COM outside its part, base joints off z = 0, bad leg
+///   limits, home-pose leg lengths outside the limits, or a degenerate layout: joints at
+///   fewer than 3 distinct points or on one line, the same leg twice, or cond(J_L) at the
+///   home pose above kStewartMaxHomeConditionNumber.
 StewartGeometry loadStewartGeometry(const std::string& path);
+
+/// As loadStewartGeometry, from the text of a geometry file; `source` names it.
+StewartGeometry stewartGeometryFromText(const std::string& text, const std::string& source);
 
 /// Same as loadStewartGeometry for already parsed JSON; `source` names it in messages.
 /// @throws StewartGeometryError as loadStewartGeometry.

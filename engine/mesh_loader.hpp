@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -24,6 +25,18 @@ struct TriangleMesh {
   [[nodiscard]] std::size_t triangleCount() const { return positions.size() / 9; }
 };
 
+/// Limits of loadMesh (docs/reliability.md, "Parsers"): a drawn part needs thousands of
+/// triangles, not millions; the offscreen renderer draws every triangle every frame.
+/// Largest mesh file read [bytes]: a binary STL at the triangle limit is 50 MB, an ASCII
+/// STL or OBJ of a few hundred thousand triangles reaches this.
+inline constexpr std::uintmax_t kMaxMeshFileBytes = 64u << 20;  // 64 MiB
+/// Most triangles after import (polygons triangulated, instanced meshes counted per use).
+inline constexpr std::uint64_t kMaxMeshTriangles = 1'000'000;
+/// Most corners of one polygon (assimp's ear-clipping triangulation is cubic in it).
+inline constexpr unsigned kMaxMeshPolygonCorners = 256;
+/// Deepest XML nesting of a COLLADA file (assimp walks its node tree recursively).
+inline constexpr int kMaxDaeXmlDepth = 256;
+
 /// True for the file extensions loadMesh accepts: .stl, .obj, .dae (any case).
 [[nodiscard]] bool isSupportedMeshFile(const std::filesystem::path& path);
 
@@ -31,10 +44,16 @@ struct TriangleMesh {
 /// graph and <unit> are baked in; its up_axis is ignored: coordinates are taken as they
 /// are, as URDF tools do). Points and lines are dropped. Normals are recomputed from
 /// the faces, smooth across edges sharper than 30 degrees and creased beyond, so that
-/// STL, OBJ and DAE files shade alike.
+/// STL, OBJ and DAE files shade alike (vertices are shared by exact position; in a
+/// degenerate pile of more than 64 vertices at one point each keeps its face normal).
+/// The file is read without post-processing first and refused before any step runs when
+/// it breaks a limit above; then only aiProcess_Triangulate and
+/// aiProcess_PreTransformVertices run (normals are computed here, in linear time).
 /// @throws std::runtime_error if the file is missing, not a regular file, unreadable,
-///         has an unsupported extension, cannot be parsed, or holds no triangles; the
-///         message names the file and the problem.
+///         has an unsupported extension, is larger than kMaxMeshFileBytes, nests deeper
+///         than kMaxDaeXmlDepth (DAE), has a polygon of more than kMaxMeshPolygonCorners
+///         corners or more than kMaxMeshTriangles triangles, cannot be parsed, or holds no
+///         triangles; the message names the file, the problem and the limit.
 [[nodiscard]] TriangleMesh loadMesh(const std::filesystem::path& path);
 
 /// Loaded meshes by path. Not thread-safe; one per renderer.

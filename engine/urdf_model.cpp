@@ -7,11 +7,14 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <fstream>
 #include <functional>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 namespace fbsim::engine {
 namespace {
@@ -30,12 +33,46 @@ class CapturedLog : public console_bridge::OutputHandler {
       if (!text_.empty()) text_ += "; ";
       text_ += text;
     }
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors_.empty()) errors_ += "; ";
+      errors_ += text;
+    }
   }
   [[nodiscard]] const std::string& text() const { return text_; }
+  /// The messages at level ERROR: urdfdom logs a sub-element it could not read (a mass of
+  /// "nan", a box size of "inf") at this level and still returns the model, with the link
+  /// cut short at that element, so any of these means the file was not read.
+  [[nodiscard]] const std::string& errors() const { return errors_; }
 
  private:
   std::string text_;
+  std::string errors_;
 };
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+std::string vec3(double x, double y, double z) { return "(" + num(x) + " " + num(y) + " " + num(z) + ")"; }
+
+void requireFinite(const std::string& where, const std::string& what, std::initializer_list<double> values,
+                   const std::string& shown) {
+  for (double v : values) {
+    if (!std::isfinite(v)) throw ModelError(where + ": " + what + " is not finite (got " + shown + ")");
+  }
+}
+
+void checkPose(const urdf::Pose& pose, const std::string& where, const std::string& what) {
+  const auto& p = pose.position;
+  requireFinite(where, what + " xyz", {p.x, p.y, p.z}, vec3(p.x, p.y, p.z));
+  const auto& r = pose.rotation;
+  requireFinite(where, what + " rotation", {r.x, r.y, r.z, r.w},
+                "quaternion (" + num(r.w) + " " + num(r.x) + " " + num(r.y) + " " + num(r.z) + ")");
+  if (!(r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w > 0.0)) throw ModelError(where + ": " + what + " rotation is zero");
+}
 
 Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -76,29 +113,38 @@ std::filesystem::path resolveMeshPath(const std::string& filename, const std::fi
 Geometry toGeometry(const urdf::GeometrySharedPtr& g, const urdf::Pose& origin, const std::filesystem::path& base_dir,
                     const std::string& where, const UrdfParseOptions& options) {
   if (!g) throw ModelError(where + ": element has no <geometry>");
+  checkPose(origin, where, "origin");
   Geometry out;
   out.X_LG = toIsometry(origin);
   switch (g->type) {
     case urdf::Geometry::BOX: {
       const auto& b = dynamic_cast<const urdf::Box&>(*g);
       out.shape = Box{Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z)};
-      if (b.dim.x <= 0 || b.dim.y <= 0 || b.dim.z <= 0) throw ModelError(where + ": box size must be positive");
+      // !(x > 0) also refuses NaN.
+      if (!(b.dim.x > 0) || !(b.dim.y > 0) || !(b.dim.z > 0) || !std::isfinite(b.dim.x + b.dim.y + b.dim.z))
+        throw ModelError(where + ": box size must be positive and finite (got " + vec3(b.dim.x, b.dim.y, b.dim.z) + ")");
       break;
     }
     case urdf::Geometry::CYLINDER: {
       const auto& c = dynamic_cast<const urdf::Cylinder&>(*g);
-      if (c.radius <= 0 || c.length <= 0) throw ModelError(where + ": cylinder radius and length must be positive");
+      if (!(c.radius > 0) || !(c.length > 0) || !std::isfinite(c.radius + c.length))
+        throw ModelError(where + ": cylinder radius and length must be positive and finite (got radius " + num(c.radius) +
+                         ", length " + num(c.length) + ")");
       out.shape = Cylinder{c.radius, c.length};
       break;
     }
     case urdf::Geometry::SPHERE: {
       const auto& s = dynamic_cast<const urdf::Sphere&>(*g);
-      if (s.radius <= 0) throw ModelError(where + ": sphere radius must be positive");
+      if (!(s.radius > 0) || !std::isfinite(s.radius))
+        throw ModelError(where + ": sphere radius must be positive and finite (got " + num(s.radius) + ")");
       out.shape = Sphere{s.radius};
       break;
     }
     case urdf::Geometry::MESH: {
       const auto& m = dynamic_cast<const urdf::Mesh&>(*g);
+      if (!std::isfinite(m.scale.x) || !std::isfinite(m.scale.y) || !std::isfinite(m.scale.z) || m.scale.x == 0 ||
+          m.scale.y == 0 || m.scale.z == 0)
+        throw ModelError(where + ": mesh scale must be finite and non-zero (got " + vec3(m.scale.x, m.scale.y, m.scale.z) + ")");
       const auto path = resolveMeshPath(m.filename, base_dir, where);
       if (options.require_meshes && !std::filesystem::is_regular_file(path)) {
         throw ModelError(where + ": mesh file '" + m.filename + "' not found (looked for " + path.string() + ")");
@@ -115,6 +161,7 @@ Geometry toGeometry(const urdf::GeometrySharedPtr& g, const urdf::Pose& origin, 
 UrdfInertial toInertial(const urdf::Inertial& in, const std::string& where) {
   UrdfInertial out;
   out.mass = in.mass;
+  checkPose(in.origin, where, "inertial origin");
   out.X_LI = toIsometry(in.origin);
   out.I_I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (!std::isfinite(in.mass) || in.mass <= 0.0) {
@@ -122,7 +169,10 @@ UrdfInertial toInertial(const urdf::Inertial& in, const std::string& where) {
     os << where << ": mass must be positive and finite (got " << in.mass << " kg)";
     throw ModelError(os.str());
   }
-  if (!out.I_I.allFinite()) throw ModelError(where + ": inertia has non-finite entries");
+  if (!out.I_I.allFinite()) {
+    throw ModelError(where + ": inertia has non-finite entries (ixx " + num(in.ixx) + ", ixy " + num(in.ixy) + ", ixz " +
+                     num(in.ixz) + ", iyy " + num(in.iyy) + ", iyz " + num(in.iyz) + ", izz " + num(in.izz) + ")");
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(out.I_I);
   const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
   if (ev(0) <= 0.0) {
@@ -187,7 +237,10 @@ UrdfModel convert(const urdf::ModelInterface& m, const std::string& source, cons
       Geometry g = toGeometry(vis.geometry, vis.origin, base_dir, where + " visual " + std::to_string(v), options);
       g.material = vis.material_name;
       if (vis.material) {
-        g.rgba = {vis.material->color.r, vis.material->color.g, vis.material->color.b, vis.material->color.a};
+        const auto& c = vis.material->color;
+        requireFinite(where + " visual " + std::to_string(v), "material colour", {c.r, c.g, c.b, c.a},
+                      "rgba " + num(c.r) + " " + num(c.g) + " " + num(c.b) + " " + num(c.a));
+        g.rgba = {c.r, c.g, c.b, c.a};
       }
       link.visuals.push_back(std::move(g));
     }
@@ -206,6 +259,7 @@ UrdfModel convert(const urdf::ModelInterface& m, const std::string& source, cons
     joint.name = j.name;
     joint.child = static_cast<int>(k);
     joint.parent = out.linkIndex(j.parent_link_name);
+    checkPose(j.parent_to_joint_origin_transform, where, "origin");
     joint.X_PJ = toIsometry(j.parent_to_joint_origin_transform);
     switch (j.type) {
       case urdf::Joint::REVOLUTE: joint.type = JointType::kRevolute; break;
@@ -218,16 +272,29 @@ UrdfModel convert(const urdf::ModelInterface& m, const std::string& source, cons
     }
     if (joint.movable()) {
       const Eigen::Vector3d a(j.axis.x, j.axis.y, j.axis.z);
+      requireFinite(where, "joint axis", {a.x(), a.y(), a.z()}, vec3(a.x(), a.y(), a.z()));
       if (!(a.norm() > 1e-12)) throw ModelError(where + ": joint axis is zero");
+      if (!std::isfinite(a.norm())) throw ModelError(where + ": joint axis is too long to normalise (got " + vec3(a.x(), a.y(), a.z()) + ")");
       joint.axis_J = a.normalized();
     }
     if (j.limits) {
-      joint.lower = j.limits->lower;
-      joint.upper = j.limits->upper;
-      joint.effort = j.limits->effort;
-      joint.velocity = j.limits->velocity;
+      const auto& l = *j.limits;
+      requireFinite(where, "<limit>", {l.lower, l.upper, l.effort, l.velocity},
+                    "lower " + num(l.lower) + ", upper " + num(l.upper) + ", effort " + num(l.effort) + ", velocity " +
+                        num(l.velocity));
+      if ((joint.type == JointType::kRevolute || joint.type == JointType::kPrismatic) && l.lower > l.upper)
+        throw ModelError(where + ": <limit> lower " + num(l.lower) + " is above upper " + num(l.upper));
+      if (l.effort < 0 || l.velocity < 0)
+        throw ModelError(where + ": <limit> effort and velocity must not be negative (got effort " + num(l.effort) +
+                         ", velocity " + num(l.velocity) + ")");
+      joint.lower = l.lower;
+      joint.upper = l.upper;
+      joint.effort = l.effort;
+      joint.velocity = l.velocity;
     }
     if (j.dynamics) {
+      requireFinite(where, "<dynamics>", {j.dynamics->damping, j.dynamics->friction},
+                    "damping " + num(j.dynamics->damping) + ", friction " + num(j.dynamics->friction));
       joint.damping = j.dynamics->damping;
       joint.friction = j.dynamics->friction;
     }
@@ -260,10 +327,73 @@ std::vector<std::string> UrdfModel::movableJointNames() const {
   return names;
 }
 
+int xmlNestingDepth(std::string_view text, int limit) {
+  // Follows how TinyXML (urdfdom's parser) splits the text into nodes: "<!--" to "-->",
+  // "<![CDATA[" to "]]>", any other "<!" or "<?" to the next '>', "</" closes, "<name ...>"
+  // opens unless it ends in "/>"; quoted attribute values may hold '>' and '<'.
+  int depth = 0, deepest = 0;
+  const std::size_t n = text.size();
+  auto skipPast = [&](std::size_t from, std::string_view end) {
+    const auto at = text.find(end, from);
+    return at == std::string_view::npos ? n : at + end.size();
+  };
+  std::size_t i = 0;
+  while (i < n) {
+    if (text[i] != '<') {
+      ++i;
+      continue;
+    }
+    const std::string_view rest = text.substr(i);
+    if (rest.substr(0, 4) == "<!--") {
+      i = skipPast(i + 4, "-->");
+    } else if (rest.substr(0, 9) == "<![CDATA[") {
+      i = skipPast(i + 9, "]]>");
+    } else if (rest.substr(0, 2) == "<!" || rest.substr(0, 2) == "<?") {
+      i = skipPast(i + 2, ">");
+    } else if (rest.substr(0, 2) == "</") {
+      if (depth > 0) --depth;
+      i = skipPast(i + 2, ">");
+    } else {
+      // An element's start tag: to its '>' outside quotes.
+      std::size_t k = i + 1;
+      char quote = 0;
+      bool closed = false, self_closing = false;
+      for (; k < n; ++k) {
+        const char c = text[k];
+        if (quote != 0) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          closed = true;
+          self_closing = text[k - 1] == '/';
+          break;
+        }
+      }
+      if (!self_closing) {
+        ++depth;
+        deepest = std::max(deepest, depth);
+        if (deepest > limit) return deepest;
+      }
+      i = closed ? k + 1 : n;
+    }
+  }
+  return deepest;
+}
+
 UrdfModel parseUrdfString(const std::string& xml, const std::string& source, const std::filesystem::path& base_dir,
                           const UrdfParseOptions& options) {
+  if (xml.size() > kMaxUrdfBytes) {
+    throw ModelError(source + ": URDF is " + std::to_string(xml.size()) + " bytes, more than the limit of " +
+                     std::to_string(kMaxUrdfBytes) + " bytes");
+  }
+  // TinyXML parses and frees elements recursively: 100k nested elements overflow the stack.
+  if (const int depth = xmlNestingDepth(xml, kMaxUrdfXmlDepth); depth > kMaxUrdfXmlDepth) {
+    throw ModelError(source + ": invalid URDF: XML elements nested deeper than " + std::to_string(kMaxUrdfXmlDepth) +
+                     " levels (a URDF needs about 5)");
+  }
   urdf::ModelInterfaceSharedPtr model;
-  std::string log;
+  std::string log, errors;
   {
     CapturedLog capture;
     try {
@@ -272,6 +402,7 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
       throw ModelError(source + ": " + e.what());
     }
     log = capture.text();
+    errors = capture.errors();
   }
   if (!model) throw ModelError(source + ": invalid URDF: " + (log.empty() ? std::string("parser rejected it") : log));
   // urdfdom links hold their children by shared_ptr; a malformed model whose joints form
@@ -286,15 +417,34 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
       }
     }
   } cut{*model};
+  // urdfdom kept a link it could not read to the end (see CapturedLog::errors).
+  if (!errors.empty()) throw ModelError(source + ": invalid URDF: " + errors);
   return convert(*model, source, base_dir, options);
 }
 
 UrdfModel parseUrdfFile(const std::filesystem::path& path, const UrdfParseOptions& options) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw ModelError(name + ": cannot open URDF file (no such file)");
+  if (std::filesystem::is_directory(status)) throw ModelError(name + ": is a folder, not a URDF file");
+  if (!std::filesystem::is_regular_file(status)) throw ModelError(name + ": is not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxUrdfBytes) {
+    throw ModelError(name + ": URDF file is " + std::to_string(size) + " bytes, more than the limit of " +
+                     std::to_string(kMaxUrdfBytes) + " bytes");
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path.string() + ": cannot open URDF file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseUrdfString(ss.str(), path.string(), path.parent_path(), options);
+  if (!in) throw ModelError(name + ": cannot open URDF file");
+  std::string text(static_cast<std::size_t>(kMaxUrdfBytes) + 1, '\0');
+  try {
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  } catch (const std::exception& e) {
+    throw ModelError(name + ": cannot read URDF file: " + e.what());
+  }
+  if (in.bad()) throw ModelError(name + ": cannot read URDF file (read error)");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return parseUrdfString(text, name, path.parent_path(), options);
 }
 
 }  // namespace fbsim::engine

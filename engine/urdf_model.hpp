@@ -9,7 +9,9 @@
 
 #include <filesystem>
 #include <optional>
+#include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fbsim::engine {
@@ -57,6 +59,17 @@ struct UrdfModel {
   [[nodiscard]] std::vector<std::string> movableJointNames() const;
 };
 
+/// Largest URDF read [bytes]; the project's models are a few kB, large robots' a few MB.
+inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;  // 16 MiB
+/// Deepest XML element nesting accepted in a URDF (robot/link/visual/geometry/mesh is 5;
+/// TinyXML recurses once per level, and 100k levels overflow the stack).
+inline constexpr int kMaxUrdfXmlDepth = 64;
+
+/// Deepest element nesting in an XML text as TinyXML would parse it (comments, CDATA,
+/// declarations and quoted attribute values skipped), counting stops once above `limit`.
+/// Also used by mesh_loader for COLLADA files.
+[[nodiscard]] int xmlNestingDepth(std::string_view text, int limit);
+
 struct UrdfParseOptions {
   /// A fixed-base model's root link never moves, so it may have no <inertial>.
   bool fixed_base = true;
@@ -67,10 +80,16 @@ struct UrdfParseOptions {
 /// Parses and validates a URDF file. Relative mesh paths are resolved against the
 /// file's directory; "package://NAME/rest" is resolved as <assets>/rest where the
 /// assets folder is the nearest parent folder called "assets".
-/// @throws ModelError naming the file and the problem: XML syntax errors, links or joints
-///   that do not exist, unknown joint types, a missing <inertial>, non-positive mass, an
-///   inertia that is not symmetric positive definite or violates the triangle inequality,
-///   a zero joint axis, a mesh file that is missing, more than one root.
+/// @throws ModelError naming the file (and the link or joint) and the problem: a folder or
+///   a file larger than kMaxUrdfBytes, XML syntax errors or elements nested deeper than
+///   kMaxUrdfXmlDepth, any value urdfdom cannot read (a mass of "nan", a box size of
+///   "inf", "1e400"), links or joints that do not exist, unknown joint types, a missing
+///   <inertial>, non-positive or non-finite mass, an inertia that is not finite, not
+///   symmetric positive definite or violates the triangle inequality, a non-finite origin
+///   (link inertial, visual, collision, joint), a zero or non-finite joint axis,
+///   non-finite limits, lower above upper, negative effort or velocity limits, a
+///   non-finite or non-positive geometry size, a non-finite or zero mesh scale, a mesh
+///   file that is missing, more than one root.
 UrdfModel parseUrdfFile(const std::filesystem::path& path, const UrdfParseOptions& options = {});
 
 /// As parseUrdfFile, from a string; `source` names it in errors, `base_dir` resolves meshes.
