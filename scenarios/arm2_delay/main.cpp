@@ -10,6 +10,9 @@
 //   DIR/<case>/summary.json   final error, settling time, max |tau|, thetahat vs m_p, L2 ratio, (4.11)
 //   DIR/summary.json          the paper's claims over the runs
 //   DIR/config.json           the resolved configuration
+//   DIR/.fbsim-output.json    the marker: fbsim wrote this folder (docs/reliability.md)
+// Exit status (scenarios/common/cli.hpp): 0, 1 bad input / failure, 2 usage, 4 figures
+// failed (results kept), 130 / 143 interrupted.
 // The step rate (simulated steps per wall second, physics + controller + metrics) goes to
 // stdout only, so two runs of one config write byte-identical files.
 #include "scenarios/arm2_delay/arm2_delay_config.hpp"
@@ -50,16 +53,15 @@ int main(int argc, char** argv) {
     app.add_option("--set", settings, "override one key, e.g. --set controller.law=pre_feedback (repeatable)");
     app.add_option("--t-end", t_end, "simulated horizon [s] (overrides t_end)");
     app.add_option("--case", case_name, "run only the case with this name (default: all)");
-    app.add_option("--out", out_dir, "output folder")->capture_default_str();
+    app.add_option("--out", out_dir,
+                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
+                   "anything else is refused)")
+        ->capture_default_str();
     app.add_flag("--print-config", print_config, "print the resolved configuration as JSON and exit");
     app.add_flag("--plots", plots, "draw the figures into OUT/figures after the run (scripts/plot.py)");
     fbsim::engine::RenderOptions render;
     sc::addRenderOptions(app, render);
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
+    if (const auto rc = sc::parseCommandLine(app, argc, argv)) return *rc;
 
     sc::Json config = sc::resolveConfig(sc::Json(arm2::Arm2DelayConfig{}), config_file, settings);
     if (t_end) config["t_end"] = *t_end;
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    sc::StagedDirectory staged(out_dir);
+    sc::StagedDirectory staged(out_dir, "arm2_delay");  // refuses an unusable --out before the run
     std::vector<arm2::Arm2CaseResult> results;
     for (const auto& c : cfg.cases) {
       // CHOSEN: the arm moves in the x-z plane; look at it along +y from 5.5 m.
@@ -106,9 +108,9 @@ int main(int argc, char** argv) {
     }
     sc::writeJson(staged.path() / "summary.json", arm2::evaluateArm2Claims(cfg, cfg.cases, results));
     sc::writeJson(staged.path() / "config.json", resolved);
+    const bool figures_ok = !plots || sc::drawFiguresOrWarn("arm2_delay", "arm2_delay", staged.path());
     staged.commit();
     std::printf("arm2_delay: outputs in %s\n", staged.destination().string().c_str());
-    if (plots) sc::drawFigures("arm2_delay", staged.destination());
-    return 0;
+    return figures_ok ? sc::kExitSuccess : sc::kExitFiguresFailed;
   });
 }

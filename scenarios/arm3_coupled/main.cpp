@@ -4,8 +4,10 @@
 // the same desired signal, uncertainty and disturbance. Defaults: the paper's numbers and
 // the documented choices (scenarios/arm3_coupled/arm3_coupled_config.hpp).
 // Outputs under --out: <controller>/data.csv, <controller>/summary.json, comparison.json,
-// config.json (the resolved config); with --plots, figures/*.png. The folder is replaced
-// only when every run succeeds.
+// config.json (the resolved config), .fbsim-output.json (the marker); with --plots,
+// figures/*.png. The folder is replaced only when every run succeeds. Exit status
+// (scenarios/common/cli.hpp): 0, 1 bad input / failure, 2 usage, 4 figures failed
+// (results kept), 130 / 143 interrupted.
 
 #include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 #include "scenarios/arm3_coupled/arm3_coupled_run.hpp"
@@ -32,7 +34,9 @@ int main(int argc, char** argv) {
     app.add_option("--config", config_file, "JSON file overriding the defaults (keys as in --print-config)")
         ->check(CLI::ExistingFile);
     app.add_option("--set", settings, "override one key, e.g. --set controller.eps_v=0.05");
-    app.add_option("--out", out_dir, "output folder (replaced only when every run succeeds)");
+    app.add_option("--out", out_dir,
+                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
+                   "anything else is refused)");
     app.add_option("--t-end", t_end, "simulated time per controller [s] (default from config: 20)");
     app.add_option("--controller", controller, "run only this controller: nnac_cuc, nnac or ac (default: all three)");
     app.add_flag("--print-config", print_config, "print the resolved config as JSON and exit");
@@ -40,7 +44,7 @@ int main(int argc, char** argv) {
     app.add_flag("--quiet", quiet, "no progress line");
     fbsim::engine::RenderOptions render;
     addRenderOptions(app, render);
-    CLI11_PARSE(app, argc, argv);
+    if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
     Json config_json = resolveConfig(Json(Arm3CoupledConfig{}), config_file, settings);
     if (t_end > 0.0) config_json["simulation"]["t_end"] = t_end;
@@ -52,7 +56,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    StagedDirectory staging(out_dir);
+    StagedDirectory staging(out_dir, "arm3_coupled");  // refuses an unusable --out before the run
     writeJson(staging.path() / "config.json", config_json);
     std::vector<Arm3RunResult> results;
     for (const std::string& name : config.evaluation.controllers) {
@@ -70,12 +74,10 @@ int main(int argc, char** argv) {
     }
     const Json comparison = compareArm3Runs(config, results);
     writeJson(staging.path() / "comparison.json", comparison);
+    const bool figures_ok = !plots || drawFiguresOrWarn("arm3_coupled", "arm3_coupled", staging.path());
     staging.commit();
-    std::cout << describeArm3Comparison(comparison) << "outputs in " << out_dir << "\n";
-    if (plots) {
-      drawFigures("arm3_coupled", out_dir);
-      std::cout << "figures in " << out_dir << "/figures\n";
-    }
-    return 0;
+    std::cout << describeArm3Comparison(comparison) << "outputs in " << staging.destination().string() << "\n";
+    if (plots && figures_ok) std::cout << "figures in " << (staging.destination() / "figures").string() << "\n";
+    return figures_ok ? kExitSuccess : kExitFiguresFailed;
   });
 }

@@ -4,7 +4,9 @@
 // (scenarios/stewart/stewart_config.hpp). Outputs under --out: <set>/<run>/data.csv and
 // summary.json; at the top: comparison.json (the paper's claims checked per gain set),
 // config.json (the resolved config), timing.json (speed; the only file that is not
-// byte-identical between two runs of one config).
+// byte-identical between two runs of one config), .fbsim-output.json (the marker).
+// Exit status (scenarios/common/cli.hpp): 0, 1 bad input / failure, 2 usage, 3 --strict
+// stop, 4 figures failed (results kept), 130 / 143 interrupted.
 
 #include "scenarios/common/cli.hpp"
 #include "scenarios/common/config.hpp"
@@ -34,7 +36,9 @@ int main(int argc, char** argv) {
     app.add_option("--set", settings,
                    "override one key, e.g. --set erp=0.5 --set tcac.alpha=0.7 "
                    "--set gain_set_overrides.scaled.tcac.L_D=2e4");
-    app.add_option("--out", out_dir, "output folder (replaced only when every run succeeds)");
+    app.add_option("--out", out_dir,
+                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
+                   "anything else is refused)");
     app.add_option("--t-end", t_end, "simulated time per run [s] (default from config: 5)");
     app.add_option("--run", runs, "runs to make in every gain set: tcac, ac, tcac_impulse, ac_impulse (default: all)");
     app.add_option("--gain-set", gain_sets,
@@ -45,7 +49,7 @@ int main(int argc, char** argv) {
     app.add_flag("--strict", strict, "exit with status 3 when a run was stopped (diverged, left the workspace)");
     app.add_flag("--keep-failed", keep_failed, "if a run fails, keep what it wrote in <out>.failed for diagnosis");
     addRenderOptions(app, render);
-    CLI11_PARSE(app, argc, argv);
+    if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
     Json config_json = resolveStewartConfig(config_file, settings);
     if (t_end > 0) config_json["t_end"] = t_end;
@@ -57,7 +61,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    StagedDirectory staging(out_dir);
+    StagedDirectory staging(out_dir, "stewart");  // refuses an unusable --out before the run
     staging.keepOnFailure(keep_failed);
     const auto result = runStewartScenario(
         config, staging.path(),
@@ -80,17 +84,19 @@ int main(int argc, char** argv) {
     for (const auto& [name, t] : result.timing.items())
       std::printf("%-20s %ld steps, %.0f steps/s (timing.json)\n", name.c_str(), t["steps"].get<long>(),
                   t["steps_per_second"].get<double>());
-    if (plots) drawFigures("stewart", staging.path());
+    const bool figures_ok = !plots || drawFiguresOrWarn("stewart", "stewart", staging.path());
     staging.commit();
     std::printf("outputs in %s\n", staging.destination().c_str());
     std::fflush(stdout);
+    int status = kExitSuccess;
     if (stopped_runs > 0) {
       // A stopped run is a result of the experiment (the outputs hold it), not a failure
       // of the program; --strict turns it into an exit status for scripts.
       std::fprintf(stderr, "stewart: warning: %d run(s) diverged or left the valid range; their data up to the stop "
                    "and the reason are in the outputs (summary.json: outcome, stop_reason)\n", stopped_runs);
-      if (strict) return 3;
+      if (strict) status = kExitStrictStop;
     }
-    return 0;
+    if (!figures_ok && status == kExitSuccess) status = kExitFiguresFailed;  // --strict's 3 comes first
+    return status;
   });
 }

@@ -6,8 +6,11 @@
 //   stewart_jacobian [--preset mathworks | --geometry FILE] [--pose X Y Z beta gamma delta]
 //                    [--line-to X Y Z beta gamma delta [--samples N]]
 // Pose: Z is the offset from the neutral height, angles in rad, R = Ry(gamma) Rx(beta) Rz(delta).
+// Exit status as in every binary (scenarios/common/cli.hpp): 0, 1 bad input (message
+// naming it), 2 command-line usage error; no files are written.
 #include "control/stewart_geometry.hpp"
 #include "control/stewart_kinematics.hpp"
+#include "scenarios/common/cli.hpp"
 
 #include <CLI/CLI.hpp>
 #include <Eigen/LU>
@@ -103,23 +106,23 @@ json scanLine(const fc::StewartGeometry& g, const fc::StewartVector6& q0, const 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Stewart platform leg lengths, leg-rate Jacobian J_L = dL/dq and cond(J_L) as JSON"};
-  std::string preset = "mathworks";
-  std::string geometry_file;
-  std::string assets_dir = FBSIM_ASSETS_DIR;
-  std::vector<double> pose{0, 0, 0, 0, 0, 0};
-  std::vector<double> line_to;
-  int samples = 1000;
-  auto* preset_opt = app.add_option("--preset", preset, "geometry preset in <assets>/stewart/ (mathworks, lebret36)");
-  app.add_option("--geometry", geometry_file, "geometry JSON file (instead of --preset)")->excludes(preset_opt);
-  app.add_option("--assets", assets_dir, "assets directory holding stewart/<preset>.json");
-  app.add_option("--pose", pose, "X Y Z beta gamma delta [m, m, m (offset from neutral height), rad, rad, rad]")
-      ->expected(6);
-  app.add_option("--line-to", line_to, "also scan the straight line from --pose to this pose")->expected(6);
-  app.add_option("--samples", samples, "samples along --line-to")->check(CLI::Range(1, 10000000));
-  CLI11_PARSE(app, argc, argv);
+  return fbsim::scenario::guardedMain("stewart_jacobian", [&]() -> int {
+    CLI::App app{"Stewart platform leg lengths, leg-rate Jacobian J_L = dL/dq and cond(J_L) as JSON"};
+    std::string preset = "mathworks";
+    std::string geometry_file;
+    std::string assets_dir = FBSIM_ASSETS_DIR;
+    std::vector<double> pose{0, 0, 0, 0, 0, 0};
+    std::vector<double> line_to;
+    int samples = 1000;
+    auto* preset_opt = app.add_option("--preset", preset, "geometry preset in <assets>/stewart/ (mathworks, lebret36)");
+    app.add_option("--geometry", geometry_file, "geometry JSON file (instead of --preset)")->excludes(preset_opt);
+    app.add_option("--assets", assets_dir, "assets directory holding stewart/<preset>.json");
+    app.add_option("--pose", pose, "X Y Z beta gamma delta [m, m, m (offset from neutral height), rad, rad, rad]")
+        ->expected(6);
+    app.add_option("--line-to", line_to, "also scan the straight line from --pose to this pose")->expected(6);
+    app.add_option("--samples", samples, "samples along --line-to")->check(CLI::Range(1, 10000000));
+    if (const auto rc = fbsim::scenario::parseCommandLine(app, argc, argv)) return *rc;
 
-  try {
     const fc::StewartVector6 q = toPose(pose, "--pose");
     const std::string path = geometry_file.empty() ? fc::stewartPresetPath(assets_dir, preset) : geometry_file;
     const fc::StewartGeometry g = fc::loadStewartGeometry(path);
@@ -141,9 +144,6 @@ int main(int argc, char** argv) {
     out["within_leg_length_limits"] = d.L.minCoeff() >= g.leg_length_min && d.L.maxCoeff() <= g.leg_length_max;
     if (!line_to.empty()) out["line"] = scanLine(g, q, toPose(line_to, "--line-to"), samples);
     std::cout << out.dump(2) << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "stewart_jacobian: error: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }
