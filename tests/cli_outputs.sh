@@ -24,8 +24,8 @@ cd "$work" || exit 1
 stewart_fast=("$STEWART" --t-end 0.02 --gain-set scaled --run tcac --quiet)
 arm2_fast=("$ARM2" --t-end 0.05 --case h0.5_X01)
 arm3_fast=("$ARM3" --t-end 0.3 --set evaluation.t_start=0.1 --controller ac --quiet)
-# A run long enough to be interrupted (about an hour of wall time).
-stewart_long=("$STEWART" --t-end 100 --gain-set scaled --run tcac --quiet)
+# A run long enough to be interrupted (300 s simulated, about 40 s of wall time).
+stewart_long=("$STEWART" --t-end 300 --gain-set scaled --run tcac --quiet)
 
 background_pid=
 cleanup() { [ -n "$background_pid" ] && kill -KILL "$background_pid" 2>/dev/null; }

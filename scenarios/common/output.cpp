@@ -216,7 +216,7 @@ Inspection inspect(const fs::path& path, const fs::path& parent, const std::stri
   }
   if (st.type() != fs::file_type::directory) {
     r.refusal = head + "that is " + describeType(st.type()) +
-                ", not an output folder; fbsim only replaces folders it wrote itself, never files. Choose another " +
+                ", not an output folder; fbsim only replaces folders it wrote itself, nothing else. Choose another " +
                 option + ", or move it away.";
     return r;
   }
