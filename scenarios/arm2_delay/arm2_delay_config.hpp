@@ -9,10 +9,13 @@
 #include "control/arm2_l2_controller.hpp"
 #include "control/arm2_model.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/memory_limit.hpp"
 
 #include <array>
 #include <cmath>
 #include <set>
+#include <sstream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -302,39 +305,96 @@ inline control::Arm2L2Params toArm2L2Params(const Arm2DelayConfig& cfg, double d
   return p;
 }
 
-/// Checks every value, naming the key. @throws ConfigError.
+/// What one arm2_delay binary run keeps in memory, per stored sample (docs/reliability.md):
+/// - time series: Arm2CaseResult keeps t, max|q - q0| and thetahat at every step (3 doubles),
+///   for every case until the top-level summary is written;
+/// - delay lines: the controller delays q' (2 doubles) and thetahat (1), the run delays the
+///   history integral of V (1): 4 doubles per step of delay, ceil(h/dt) + 2 samples each
+///   (control/delay_line.hpp), for the case that is running.
+inline constexpr double kArm2SeriesBytesPerSample = 3 * sizeof(double);
+inline constexpr double kArm2DelayBytesPerSample = 4 * sizeof(double);
+
+struct Arm2MemoryEstimate {
+  double samples = 0.0;       ///< steps + 1 per case
+  double series_bytes = 0.0;  ///< every case's time series
+  double delay_bytes = 0.0;   ///< the delay lines of the case with the longest delay
+  std::size_t longest_delay_case = 0;
+  [[nodiscard]] double total() const { return series_bytes + delay_bytes; }
+};
+
+/// The estimate above for `cfg` (in double: it cannot overflow; inf for an absurd ratio).
+inline Arm2MemoryEstimate estimateArm2Memory(const Arm2DelayConfig& cfg) {
+  Arm2MemoryEstimate m;
+  m.samples = samplesOf(cfg.t_end, cfg.dt);
+  m.series_bytes = static_cast<double>(cfg.cases.size()) * m.samples * kArm2SeriesBytesPerSample;
+  for (std::size_t i = 0; i < cfg.cases.size(); ++i) {
+    const double bytes = (std::ceil(cfg.cases[i].delay / cfg.dt) + 2.0) * kArm2DelayBytesPerSample;
+    if (i == 0 || bytes > m.delay_bytes) {
+      m.delay_bytes = bytes;
+      m.longest_delay_case = i;
+    }
+  }
+  return m;
+}
+
+namespace detail {
+inline void requirePositiveFinite(double v, const std::string& key, const std::string& unit = "") {
+  require(std::isfinite(v) && v > 0.0, key, "be positive and finite" + (unit.empty() ? "" : " " + unit), v);
+}
+inline void requireFinite(double v, const std::string& key) { require(std::isfinite(v), key, "be finite", v); }
+inline std::string indexed(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
+}  // namespace detail
+
+/// Checks every value, naming the key: ranges and finiteness of every number, the strings,
+/// the cases, the conditions of Theorem 4.1, and the memory the run would keep
+/// (kRunMemoryLimitBytes). @throws ConfigError.
 inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
+  using detail::indexed;
+  using detail::requireFinite;
+  using detail::requirePositiveFinite;
   require(std::isfinite(cfg.dt) && cfg.dt > 0.0 && cfg.dt <= 0.01, "dt", "be in (0, 0.01] s", cfg.dt);
   require(std::isfinite(cfg.t_end) && cfg.t_end >= cfg.dt && cfg.t_end <= 1e5, "t_end", "be in [dt, 1e5] s",
           cfg.t_end);
   const double steps = cfg.t_end / cfg.dt;
   require(std::abs(steps - std::round(steps)) <= 1e-9 * steps, "t_end", "be a whole number of steps dt", cfg.t_end);
+  // arm: the analytic model (and, through checkUrdfMatchesArm, the URDF's arm).
+  const std::pair<const char*, double> arm[] = {{"m1", cfg.arm.m1},   {"m2", cfg.arm.m2}, {"l1", cfg.arm.l1},
+                                                {"l2", cfg.arm.l2},   {"lc1", cfg.arm.lc1}, {"lc2", cfg.arm.lc2},
+                                                {"I1", cfg.arm.I1},   {"I2", cfg.arm.I2}, {"g", cfg.arm.g}};
+  for (const auto& [name, value] : arm) requirePositiveFinite(value, std::string("arm.") + name);
   try {
     control::validateArm2Model(toArm2Model(cfg.arm));
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("config: 'arm': ") + e.what());
   }
-  require(std::isfinite(cfg.plant.payload_mass) && cfg.plant.payload_mass > 0.0, "plant.payload_mass",
-          "be positive (Bullet needs a positive link mass)", cfg.plant.payload_mass);
+  requirePositiveFinite(cfg.plant.payload_mass, "plant.payload_mass", "(Bullet needs a positive link mass)");
   require(std::isfinite(cfg.plant.effort_limit) && cfg.plant.effort_limit >= 0.0, "plant.effort_limit",
-          "be >= 0 (0 = no saturation)", cfg.plant.effort_limit);
+          "be >= 0 and finite (0 = no saturation)", cfg.plant.effort_limit);
   if (cfg.plant.urdf.empty()) throw ConfigError("config: 'plant.urdf' must name a URDF file");
+  // controller: every number named here; the structural conditions (Q symmetric positive
+  // definite, h full rank, Theorem 4.1's gamma) by validateArm2L2Params below, per case.
+  const ControllerConfig& k = cfg.controller;
   for (std::size_t i = 0; i < 2; ++i) {
-    require(std::isfinite(cfg.disturbance.amplitude[i]), "disturbance.amplitude[" + std::to_string(i) + "]",
-            "be finite", cfg.disturbance.amplitude[i]);
+    requireFinite(k.q0[i], indexed("controller.q0", i));
+    requirePositiveFinite(k.lambda[i], indexed("controller.lambda", i));
+    requirePositiveFinite(k.k_d[i], indexed("controller.k_d", i));
+    requirePositiveFinite(k.k_d1[i], indexed("controller.k_d1", i));
+    for (std::size_t j = 0; j < 2; ++j) requireFinite(k.h[i][j], indexed(indexed("controller.h", i), j));
   }
-  require(std::isfinite(cfg.disturbance.t_on) && cfg.disturbance.t_on >= 0.0, "disturbance.t_on", "be >= 0",
+  for (std::size_t i = 0; i < 5; ++i)
+    for (std::size_t j = 0; j < 5; ++j) requireFinite(k.Q[i][j], indexed(indexed("controller.Q", i), j));
+  requirePositiveFinite(k.gamma0, "controller.gamma0");
+  requirePositiveFinite(k.gamma, "controller.gamma");
+  requireFinite(k.thetahat_initial, "controller.thetahat_initial");
+  for (std::size_t i = 0; i < 2; ++i) requireFinite(cfg.disturbance.amplitude[i], indexed("disturbance.amplitude", i));
+  require(std::isfinite(cfg.disturbance.t_on) && cfg.disturbance.t_on >= 0.0, "disturbance.t_on", "be >= 0 and finite",
           cfg.disturbance.t_on);
   require(std::isfinite(cfg.disturbance.t_off) && cfg.disturbance.t_off >= cfg.disturbance.t_on, "disturbance.t_off",
-          "be >= disturbance.t_on", cfg.disturbance.t_off);
-  require(cfg.metrics.settling_band > 0.0 && std::isfinite(cfg.metrics.settling_band), "metrics.settling_band",
-          "be positive", cfg.metrics.settling_band);
-  require(cfg.metrics.divergence_bound > 0.0 && std::isfinite(cfg.metrics.divergence_bound),
-          "metrics.divergence_bound", "be positive", cfg.metrics.divergence_bound);
-  require(cfg.metrics.thetahat_window > 0.0 && std::isfinite(cfg.metrics.thetahat_window), "metrics.thetahat_window",
-          "be positive", cfg.metrics.thetahat_window);
-  require(cfg.metrics.thetahat_tolerance > 0.0 && std::isfinite(cfg.metrics.thetahat_tolerance),
-          "metrics.thetahat_tolerance", "be positive", cfg.metrics.thetahat_tolerance);
+          "be >= disturbance.t_on and finite", cfg.disturbance.t_off);
+  requirePositiveFinite(cfg.metrics.settling_band, "metrics.settling_band", "[rad]");
+  requirePositiveFinite(cfg.metrics.divergence_bound, "metrics.divergence_bound", "[rad]");
+  requirePositiveFinite(cfg.metrics.thetahat_window, "metrics.thetahat_window", "[s]");
+  requirePositiveFinite(cfg.metrics.thetahat_tolerance, "metrics.thetahat_tolerance", "[kg]");
   require(cfg.output.csv_every >= 1, "output.csv_every", "be >= 1", cfg.output.csv_every);
   if (cfg.cases.empty()) throw ConfigError("config: 'cases' must list at least one run");
   std::set<std::string> names;
@@ -347,14 +407,36 @@ inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
                         "\")");
     }
     if (!names.insert(c.name).second) throw ConfigError("config: '" + key + ".name' repeats \"" + c.name + "\"");
-    require(std::isfinite(c.delay) && c.delay >= 0.0, key + ".delay", "be >= 0 s", c.delay);
-    for (std::size_t k = 0; k < 4; ++k) {
-      require(std::isfinite(c.x0[k]), key + ".x0[" + std::to_string(k) + "]", "be finite", c.x0[k]);
-    }
+    require(std::isfinite(c.delay) && c.delay >= 0.0, key + ".delay", "be >= 0 s and finite", c.delay);
+    for (std::size_t j = 0; j < 4; ++j) requireFinite(c.x0[j], indexed(key + ".x0", j));
+  }
+  // Memory (before the controllers, whose delay lines would allocate it).
+  const Arm2MemoryEstimate mem = estimateArm2Memory(cfg);
+  {
+    const CaseConfig& c = cfg.cases[mem.longest_delay_case];
+    std::ostringstream why;
+    why.precision(6);
+    why << "delay lines of case " << c.name << ": ceil(h / dt) + 2 = " << std::ceil(c.delay / cfg.dt) + 2.0
+        << " samples x " << kArm2DelayBytesPerSample << " bytes";
+    requireWithinMemoryLimit(mem.delay_bytes,
+                             keyValue("cases[" + std::to_string(mem.longest_delay_case) + "].delay", c.delay) +
+                                 " with " + keyValue("dt", cfg.dt),
+                             why.str(), "shorten the delay or lengthen dt");
+  }
+  {
+    std::ostringstream why;
+    why.precision(6);
+    why << cfg.cases.size() << " case(s) x " << mem.samples << " samples (t_end / dt + 1) x "
+        << kArm2SeriesBytesPerSample << " bytes of time series + " << formatBytes(mem.delay_bytes)
+        << " of delay lines";
+    requireWithinMemoryLimit(mem.total(), keyValue("t_end", cfg.t_end) + " with " + keyValue("dt", cfg.dt), why.str(),
+                             "shorten t_end, lengthen dt or run one case at a time (--case)");
+  }
+  for (std::size_t i = 0; i < cfg.cases.size(); ++i) {
     try {
-      control::validateArm2L2Params(toArm2L2Params(cfg, c.delay));
+      control::validateArm2L2Params(toArm2L2Params(cfg, cfg.cases[i].delay));
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(std::string("config: 'controller' (") + key + "): " + e.what());
+      throw ConfigError("config: 'controller' (cases[" + std::to_string(i) + "]): " + e.what());
     }
   }
 }

@@ -182,10 +182,13 @@ inline Arm2Plant buildArm2Plant(const Arm2DelayConfig& cfg) {
 
 /// Square disturbance w_k for step k (held over [t_k, t_k + dt)): on for
 /// round(t_on/dt) <= k < round(t_off/dt), so [1.0, 1.5) s is exactly 500 steps at 1 ms.
+/// The step bounds are compared in double (exact for k < 2^53), so a t_off far beyond the
+/// horizon (1e300 s) means "until the end" instead of overflowing an integer.
 inline Eigen::Vector2d disturbanceAtStep(const Arm2DelayConfig& cfg, std::int64_t k) {
-  const auto k_on = static_cast<std::int64_t>(std::llround(cfg.disturbance.t_on / cfg.dt));
-  const auto k_off = static_cast<std::int64_t>(std::llround(cfg.disturbance.t_off / cfg.dt));
-  if (k >= k_on && k < k_off) return {cfg.disturbance.amplitude[0], cfg.disturbance.amplitude[1]};
+  const double k_on = std::round(cfg.disturbance.t_on / cfg.dt);
+  const double k_off = std::round(cfg.disturbance.t_off / cfg.dt);
+  const auto kd = static_cast<double>(k);
+  if (kd >= k_on && kd < k_off) return {cfg.disturbance.amplitude[0], cfg.disturbance.amplitude[1]};
   return Eigen::Vector2d::Zero();
 }
 
@@ -390,9 +393,12 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
   res.settling_time = t_settle ? *t_settle : std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector2d e_final = q - params.q0;
   const double thetahat_final = controller.thetahat();
-  const auto window_steps = static_cast<std::int64_t>(std::llround(cfg.metrics.thetahat_window / dt));
+  // The window in steps, in double: a window longer than the run (1e300 s) starts at t = 0.
+  const double window_steps = std::round(cfg.metrics.thetahat_window / dt);
   const double thetahat_window_start =
-      res.thetahat[static_cast<std::size_t>(std::max<std::int64_t>(0, steps - window_steps))];
+      res.thetahat[window_steps >= static_cast<double>(steps)
+                       ? 0
+                       : static_cast<std::size_t>(steps - static_cast<std::int64_t>(window_steps))];
   const double thetahat_change = std::abs(thetahat_final - thetahat_window_start);
   const double ratio = int_w2 > 0.0 ? std::sqrt(int_z2 / int_w2) : std::numeric_limits<double>::quiet_NaN();
 

@@ -9,11 +9,15 @@
 #include "control/coupling_uncertainty.hpp"
 #include "control/nnac_controller.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/memory_limit.hpp"
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fbsim::scenario {
@@ -197,33 +201,104 @@ struct Arm3CoupledConfig {
     return y;
   }
 
-  /// Checks ranges; @throws ConfigError naming the key.
+  /// What one arm3_coupled binary run keeps in memory per step (docs/reliability.md): the
+  /// running controller's series t, e1, tau (7 doubles, Arm3RunResult) and e2, chi, d (9,
+  /// for the metrics), the temporaries of its metrics (at most 8 doubles: norms, squared
+  /// columns, the effort after t_start); and every finished controller's t, e1, tau (7),
+  /// which the binary keeps until comparison.json is written.
+  static constexpr double kBytesPerStepRunning = (7 + 9 + 8) * sizeof(double);
+  static constexpr double kBytesPerStepFinished = 7 * sizeof(double);
+  /// Largest RBF network (rbf.nodes). CHOSEN: 100 times the default 11 nodes, rounded: the
+  /// cost of a step grows linearly with the nodes, and summary.json lists every node's
+  /// weights.
+  static constexpr int kMaxRbfNodes = 1000;
+
+  /// [bytes] the estimate above for this config (in double: inf for an absurd t_end / dt).
+  [[nodiscard]] double estimatedMemoryBytes() const {
+    const double n = static_cast<double>(evaluation.controllers.size());
+    return samplesOf(simulation.t_end, simulation.dt) *
+           (kBytesPerStepRunning + std::max(0.0, n - 1.0) * kBytesPerStepFinished);
+  }
+
+  /// Checks every number for range and finiteness, the strings, and the memory the run
+  /// would keep (kRunMemoryLimitBytes); @throws ConfigError naming the key.
   void validate() const {
-    require(std::isfinite(simulation.t_end) && simulation.t_end > 0.0, "simulation.t_end", "be positive",
-            simulation.t_end);
-    require(std::isfinite(simulation.dt) && simulation.dt > 0.0 && simulation.dt <= 0.01, "simulation.dt",
-            "be in (0, 0.01] s", simulation.dt);
-    require(simulation.t_end >= simulation.dt, "simulation.t_end", "be at least one step dt", simulation.t_end);
-    require(simulation.gravity.allFinite(), "simulation.gravity", "be finite", 0.0);
-    require(std::isfinite(simulation.effort_limit) && simulation.effort_limit >= 0.0, "simulation.effort_limit",
-            "be >= 0 (0 = none)", simulation.effort_limit);
-    require(simulation.csv_every >= 1, "simulation.csv_every", "be >= 1", simulation.csv_every);
+    auto finite = [](double v, const std::string& key) { require(std::isfinite(v), key, "be finite", v); };
+    auto positive = [](double v, const std::string& key) {
+      require(std::isfinite(v) && v > 0.0, key, "be positive and finite", v);
+    };
+    auto finite3 = [&](const Eigen::Vector3d& v, const std::string& key) {
+      for (int i = 0; i < 3; ++i) finite(v(i), key + "[" + std::to_string(i) + "]");
+    };
+    const auto& s = simulation;
+    require(std::isfinite(s.dt) && s.dt > 0.0 && s.dt <= 0.01, "simulation.dt", "be in (0, 0.01] s", s.dt);
+    require(std::isfinite(s.t_end) && s.t_end > 0.0 && s.t_end <= 1e5, "simulation.t_end", "be in (0, 1e5] s",
+            s.t_end);
+    require(s.t_end >= s.dt, "simulation.t_end", "be at least one step dt", s.t_end);
+    const double steps = s.t_end / s.dt;
+    require(std::abs(steps - std::round(steps)) <= 1e-9 * steps, "simulation.t_end", "be a whole number of steps dt",
+            s.t_end);
+    finite3(s.gravity, "simulation.gravity");
+    // The joint axes are vertical (checked on the URDF) and (51) has no gravity term: a
+    // gravity with a horizontal part would do work the model does not know about.
+    require(s.gravity(0) == 0.0 && s.gravity(1) == 0.0, "simulation.gravity",
+            "be vertical, [0, 0, g_z] (the joint axes are z and (51) has no gravity term); its x or y",
+            s.gravity(0) != 0.0 ? s.gravity(0) : s.gravity(1));
+    if (s.urdf.empty()) throw ConfigError("config: 'simulation.urdf' must name a URDF file");
+    require(std::isfinite(s.effort_limit) && s.effort_limit >= 0.0, "simulation.effort_limit",
+            "be >= 0 and finite (0 = none)", s.effort_limit);
+    require(s.csv_every >= 1, "simulation.csv_every", "be >= 1", s.csv_every);
     require(arm.p.size() == 6, "arm.p", "have 6 entries", static_cast<double>(arm.p.size()));
-    require(initial.q.allFinite() && initial.qd.allFinite(), "initial", "be finite", 0.0);
-    require(std::isfinite(uncertainty.eta0), "uncertainty.eta0", "be finite", uncertainty.eta0);
-    require(std::isfinite(reference.xi) && reference.xi > 0.0, "reference.xi", "be positive", reference.xi);
-    require(std::isfinite(reference.omega_n) && reference.omega_n > 0.0, "reference.omega_n", "be positive",
-            reference.omega_n);
-    require(reference.offset.allFinite() && reference.amplitude.allFinite() && reference.omega.allFinite() &&
-                reference.phase.allFinite(),
-            "reference", "be finite", 0.0);
+    for (std::size_t i = 0; i < arm.p.size(); ++i) finite(arm.p[i], "arm.p[" + std::to_string(i) + "]");
+    finite3(initial.q, "initial.q");
+    finite3(initial.qd, "initial.qd");
+    finite(uncertainty.eta0, "uncertainty.eta0");
+    positive(uncertainty.eta_decay, "uncertainty.eta_decay");
+    finite(uncertainty.chi_q_gain, "uncertainty.chi_q_gain");
+    require(std::isfinite(uncertainty.chi_tau_gain) && std::abs(uncertainty.chi_tau_gain) < 1.0,
+            "uncertainty.chi_tau_gain", "be in (-1, 1) (Assumption 1)", uncertainty.chi_tau_gain);
+    finite3(disturbance.offset, "disturbance.offset");
+    finite3(disturbance.amplitude, "disturbance.amplitude");
+    finite3(disturbance.omega, "disturbance.omega");
+    finite3(disturbance.phase, "disturbance.phase");
+    finite3(reference.offset, "reference.offset");
+    finite3(reference.amplitude, "reference.amplitude");
+    finite3(reference.omega, "reference.omega");
+    finite3(reference.phase, "reference.phase");
+    positive(reference.xi, "reference.xi");
+    positive(reference.omega_n, "reference.omega_n");
+    // Every gain, whichever controllers run (a baseline ignores some of them).
+    const auto& k = controller;
+    const std::pair<const char*, double> gains[] = {
+        {"k0", k.k0},         {"k1", k.k1},           {"k2", k.k2},           {"Gamma_Theta", k.Gamma_Theta},
+        {"Gamma_vartheta", k.Gamma_vartheta},          {"Gamma_D", k.Gamma_D}, {"lambda_Theta", k.lambda_Theta},
+        {"lambda_vartheta", k.lambda_vartheta},        {"lambda_D", k.lambda_D}, {"gamma0", k.gamma0},
+        {"eps_rho", k.eps_rho}, {"eps_d", k.eps_d},   {"eps_v", k.eps_v},     {"Gamma_r", k.Gamma_r}};
+    for (const auto& [name, value] : gains) positive(value, std::string("controller.") + name);
+    finite(k.Theta0, "controller.Theta0");
+    finite(k.vartheta0, "controller.vartheta0");
+    finite(k.D0, "controller.D0");
+    require(std::isfinite(k.r0) && k.r0 >= 0.0, "controller.r0", "be >= 0 and finite (r(t) >= 0, (15))", k.r0);
+    require(rbf.nodes >= 1 && rbf.nodes <= kMaxRbfNodes, "rbf.nodes", "be in [1, 1000]", rbf.nodes);
+    positive(rbf.width, "rbf.width");
+    const std::pair<const char*, std::pair<const Eigen::Vector3d*, const Eigen::Vector3d*>> boxes[] = {
+        {"e2", {&rbf.e2_lower, &rbf.e2_upper}}, {"q", {&rbf.q_lower, &rbf.q_upper}}, {"qd", {&rbf.qd_lower, &rbf.qd_upper}}};
+    for (const auto& [name, box] : boxes) {
+      finite3(*box.first, std::string("rbf.") + name + "_lower");
+      finite3(*box.second, std::string("rbf.") + name + "_upper");
+    }
+    finite(rbf.r_lower, "rbf.r_lower");
+    finite(rbf.r_upper, "rbf.r_upper");
     require(std::isfinite(evaluation.t_start) && evaluation.t_start >= 0.0 && evaluation.t_start < simulation.t_end,
             "evaluation.t_start", "be in [0, t_end)", evaluation.t_start);
-    require(std::isfinite(evaluation.max_error_norm) && evaluation.max_error_norm > 0.0, "evaluation.max_error_norm",
-            "be positive", evaluation.max_error_norm);
-    require(std::isfinite(evaluation.max_abs_torque) && evaluation.max_abs_torque > 0.0, "evaluation.max_abs_torque",
-            "be positive", evaluation.max_abs_torque);
+    positive(evaluation.max_error_norm, "evaluation.max_error_norm");
+    positive(evaluation.max_abs_torque, "evaluation.max_abs_torque");
     require(!evaluation.controllers.empty(), "evaluation.controllers", "name at least one controller", 0.0);
+    for (std::size_t i = 0; i < evaluation.controllers.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (evaluation.controllers[i] == evaluation.controllers[j])
+          throw ConfigError("config: 'evaluation.controllers': '" + evaluation.controllers[i] +
+                            "' appears twice (each controller writes its own folder)");
     // The control/ structs check the rest and name the field; prefix the config section.
     try {
       control::validateArm3Model(armModel());
@@ -236,6 +311,15 @@ struct Arm3CoupledConfig {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(std::string("arm3_coupled config: ") + e.what());
     }
+    const double n = static_cast<double>(evaluation.controllers.size());
+    char why[256];
+    std::snprintf(why, sizeof why, "%.6g samples (t_end / dt + 1) x (%g bytes for the running controller + %g x %g "
+                  "bytes kept of the finished ones)", samplesOf(s.t_end, s.dt), kBytesPerStepRunning,
+                  std::max(0.0, n - 1.0), kBytesPerStepFinished);
+    requireWithinMemoryLimit(estimatedMemoryBytes(),
+                             keyValue("simulation.t_end", s.t_end) + " with " + keyValue("simulation.dt", s.dt), why,
+                             "shorten simulation.t_end, lengthen simulation.dt or run one controller at a time "
+                             "(--controller)");
   }
 };
 

@@ -11,6 +11,7 @@
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/progress.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -54,14 +55,45 @@ std::vector<std::string> csvColumns() {
 
 std::array<control::Arm3Link, 3> readArm3Links(const engine::UrdfModel& urdf) {
   const std::string& src = urdf.source;
+  const std::string expected =
+      " (arm3_coupled simulates the planar arm of (51): three revolute joints in a chain, each about the vertical z "
+      "axis)";
   std::vector<int> movable;
+  std::string names;
   for (std::size_t j = 0; j < urdf.joints.size(); ++j) {
-    if (urdf.joints[j].movable()) movable.push_back(static_cast<int>(j));
+    if (urdf.joints[j].movable()) {
+      movable.push_back(static_cast<int>(j));
+      names += (names.empty() ? "" : ", ") + urdf.joints[j].name;
+    }
   }
   if (movable.size() != 3) {
-    throw engine::ModelError(src + ": expected 3 movable joints, got " + std::to_string(movable.size()));
+    throw engine::ModelError(src + ": expected 3 movable joints, got " + std::to_string(movable.size()) +
+                             (names.empty() ? "" : " (" + names + ")") + expected);
   }
   constexpr double kTol = 1e-12;  // the form is exact in the file; round-off only
+  for (const int j : movable) {
+    const engine::UrdfJoint& jt = urdf.joints[static_cast<std::size_t>(j)];
+    if (jt.type != engine::JointType::kRevolute && jt.type != engine::JointType::kContinuous) {
+      throw engine::ModelError(src + ": joint '" + jt.name + "' is prismatic, not revolute" + expected);
+    }
+  }
+  // The first joint's axis is vertical in the world only if every fixed joint between the
+  // root link (placed unrotated in the world) and the joint keeps its frame unrotated.
+  {
+    int link = urdf.joints[static_cast<std::size_t>(movable[0])].parent;
+    for (std::size_t guard = 0; guard <= urdf.joints.size(); ++guard) {
+      const auto up = std::find_if(urdf.joints.begin(), urdf.joints.end(),
+                                   [&](const engine::UrdfJoint& jt) { return jt.child == link; });
+      if (up == urdf.joints.end()) break;  // the root
+      if (!up->X_PJ.linear().isIdentity(kTol)) {
+        throw engine::ModelError(src + ": joint '" + up->name + "' rotates the frame of joint '" +
+                                 urdf.joints[static_cast<std::size_t>(movable[0])].name +
+                                 "' away from the world's (rpy must be 0 between the base and the first joint)" +
+                                 expected);
+      }
+      link = up->parent;
+    }
+  }
   std::array<control::Arm3Link, 3> links;
   for (int i = 0; i < 3; ++i) {
     const engine::UrdfJoint& jt = urdf.joints[static_cast<std::size_t>(movable[static_cast<std::size_t>(i)])];
@@ -69,7 +101,8 @@ std::array<control::Arm3Link, 3> readArm3Links(const engine::UrdfModel& urdf) {
       throw engine::ModelError(src + ": joint '" + jt.name + "' does not follow the previous movable joint");
     }
     if ((jt.axis_J - Eigen::Vector3d::UnitZ()).norm() > kTol || !jt.X_PJ.linear().isIdentity(kTol)) {
-      throw engine::ModelError(src + ": joint '" + jt.name + "' must turn about its parent's z axis");
+      throw engine::ModelError(src + ": joint '" + jt.name + "' must turn about its parent's z axis (axis 0 0 1, rpy 0)" +
+                               expected);
     }
     if (i > 0) {
       const Eigen::Vector3d p = jt.X_PJ.translation();
@@ -113,9 +146,17 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   engine::World world(wc);
   const engine::UrdfModel urdf =
       engine::parseUrdfFile(std::filesystem::path(FBSIM_ASSETS_DIR) / config.simulation.urdf);
+  // The plant's (51) parameters, from the URDF, which must be the arm (51) describes
+  // (checked before Bullet builds it); the controller uses config arm.p.
+  const control::Vector6d p_plant = [&] {
+    const std::array<control::Arm3Link, 3> links = readArm3Links(urdf);
+    try {
+      return control::computeArm3LumpedParameters(links);
+    } catch (const std::invalid_argument& e) {
+      throw engine::ModelError(urdf.source + ": " + e.what());
+    }
+  }();
   engine::MultiBody body = engine::buildMultiBody(urdf, world);
-  // The plant's (51) parameters, from the URDF; the controller uses config arm.p.
-  const control::Vector6d p_plant = control::computeArm3LumpedParameters(readArm3Links(urdf));
   const control::Vector6d p_model = config.armModel().p;
   const double p_mismatch = ((p_model - p_plant).cwiseQuotient(p_plant)).cwiseAbs().maxCoeff();
   if (body.numDofs() != 3) {

@@ -1,6 +1,10 @@
 #include "scenarios/stewart/stewart_config.hpp"
 
+#include "scenarios/common/memory_limit.hpp"
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -21,6 +25,17 @@ T fromOrdered(const Json& j, const std::string& key) {
   } catch (const std::exception& e) {
     throw ConfigError("config: '" + key + "': " + e.what());
   }
+}
+
+void requirePositiveFinite(double v, const std::string& key) {
+  require(std::isfinite(v) && v > 0.0, key, "be positive and finite", v);
+}
+
+// t_end / dt is a whole number of steps (the run ends at t_end, not at the nearest step).
+void requireWholeSteps(double t_end, double dt, const std::string& key) {
+  const double steps = t_end / dt;
+  require(steps >= 1.0 - 1e-9, key, "be at least one step dt", t_end);
+  require(std::abs(steps - std::round(steps)) <= 1e-9 * steps, key, "be a whole number of steps dt", t_end);
 }
 
 void requireVector6(const std::vector<double>& v, const std::string& key) {
@@ -178,11 +193,12 @@ engine::Camera StewartScenarioConfig::defaultCamera() {
 
 void StewartScenarioConfig::validate() const {
   if (geometry.empty()) throw ConfigError("config: 'geometry' must name a preset");
-  require(dt > 0.0 && dt <= 0.01, "dt", "be in (0, 0.01] s", dt);
-  require(t_end > 0.0 && t_end <= 1e4, "t_end", "be in (0, 1e4] s", t_end);
+  require(std::isfinite(dt) && dt > 0.0 && dt <= 0.01, "dt", "be in (0, 0.01] s", dt);
+  require(std::isfinite(t_end) && t_end > 0.0 && t_end <= 1e4, "t_end", "be in (0, 1e4] s", t_end);
+  requireWholeSteps(t_end, dt, "t_end");
   requireVector6(q0, "q0");
   requireVector6(qd, "qd");
-  require(gravity >= 0.0 && gravity < 100.0, "gravity", "be in [0, 100) m/s^2", gravity);
+  require(std::isfinite(gravity) && gravity >= 0.0 && gravity < 100.0, "gravity", "be in [0, 100) m/s^2", gravity);
   if (runs.empty()) throw ConfigError("config: 'runs' must name at least one run");
   if (gain_sets.empty()) throw ConfigError("config: 'gain_sets' must name at least one gain set");
   {
@@ -210,28 +226,33 @@ void StewartScenarioConfig::validate() const {
     if (!seen.insert(r).second) throw ConfigError("config: 'runs': '" + r + "' appears twice");
   }
   require(std::isfinite(impulse.amplitude), "impulse.amplitude", "be finite", impulse.amplitude);
-  require(impulse.t_on >= 0.0 && impulse.t_off > impulse.t_on, "impulse.t_off", "be later than impulse.t_on >= 0",
-          impulse.t_off);
+  require(std::isfinite(impulse.t_on) && impulse.t_on >= 0.0, "impulse.t_on", "be >= 0 and finite", impulse.t_on);
+  require(std::isfinite(impulse.t_off) && impulse.t_off > impulse.t_on, "impulse.t_off",
+          "be later than impulse.t_on and finite", impulse.t_off);
   require(solver_iterations >= 1 && solver_iterations <= 10000, "solver_iterations", "be in [1, 10000]",
           solver_iterations);
   require(erp >= 0.0 && erp <= 1.0, "erp", "be in [0, 1]", erp);
-  require(max_applied_impulse > 0.0, "max_applied_impulse", "be positive", max_applied_impulse);
-  require(loop_error_limit > 0.0, "loop_error_limit", "be positive", loop_error_limit);
-  require(divergence_limit > 0.0, "divergence_limit", "be positive", divergence_limit);
-  require(condition_warning >= 1.0, "condition_warning", "be >= 1", condition_warning);
+  requirePositiveFinite(max_applied_impulse, "max_applied_impulse");
+  requirePositiveFinite(loop_error_limit, "loop_error_limit");
+  requirePositiveFinite(divergence_limit, "divergence_limit");
+  require(std::isfinite(condition_warning) && condition_warning >= 1.0, "condition_warning", "be >= 1 and finite",
+          condition_warning);
   require(csv_stride >= 1, "csv_stride", "be >= 1", csv_stride);
   recovery_band.validate("recovery_band");
   {
     const auto& m = model_check;
     requireVector6(m.amplitude, "model_check.amplitude");
     for (double a : m.amplitude) require(std::abs(a) <= 0.5, "model_check.amplitude", "be within +-0.5 m or rad", a);
-    require(m.frequency > 0.0 && m.frequency <= 10.0, "model_check.frequency", "be in (0, 10] Hz", m.frequency);
-    require(m.t_end > 0.0 && m.t_end <= 100.0, "model_check.t_end", "be in (0, 100] s", m.t_end);
-    require(m.settle_time >= 0.0 && m.settle_time < m.t_end, "model_check.settle_time",
-            "be in [0, model_check.t_end)", m.settle_time);
-    require(m.tracking_tolerance > 0.0, "model_check.tracking_tolerance", "be positive", m.tracking_tolerance);
-    require(m.jacobian_tolerance > 0.0, "model_check.jacobian_tolerance", "be positive", m.jacobian_tolerance);
-    require(m.residual_tolerance > 0.0, "model_check.residual_tolerance", "be positive", m.residual_tolerance);
+    require(std::isfinite(m.frequency) && m.frequency > 0.0 && m.frequency <= 10.0, "model_check.frequency",
+            "be in (0, 10] Hz", m.frequency);
+    require(std::isfinite(m.t_end) && m.t_end > 0.0 && m.t_end <= 100.0, "model_check.t_end", "be in (0, 100] s",
+            m.t_end);
+    requireWholeSteps(m.t_end, dt, "model_check.t_end");
+    require(std::isfinite(m.settle_time) && m.settle_time >= 0.0 && m.settle_time < m.t_end,
+            "model_check.settle_time", "be in [0, model_check.t_end)", m.settle_time);
+    requirePositiveFinite(m.tracking_tolerance, "model_check.tracking_tolerance");
+    requirePositiveFinite(m.jacobian_tolerance, "model_check.jacobian_tolerance");
+    requirePositiveFinite(m.residual_tolerance, "model_check.residual_tolerance");
     try {
       m.computed_torque.validate();
     } catch (const std::exception& e) {
@@ -245,6 +266,28 @@ void StewartScenarioConfig::validate() const {
   } catch (const std::exception& e) {
     throw ConfigError(std::string("config: ") + e.what());
   }
+  {
+    const double runs_kept = static_cast<double>(gain_sets.size() * runs.size());
+    char why[320];
+    std::snprintf(why, sizeof why,
+                  "%g run(s) x %.6g samples (t_end / dt + 1) x %g bytes kept + %g bytes of metrics temporaries per "
+                  "sample of the running one%s",
+                  runs_kept, samplesOf(t_end, dt), kStewartBytesPerSampleKept, kStewartBytesPerSampleRunning,
+                  model_check.enabled ? " + the model check's run (model_check.t_end)" : "");
+    requireWithinMemoryLimit(estimatedMemoryBytes(), keyValue("t_end", t_end) + " with " + keyValue("dt", dt), why,
+                             "shorten t_end, lengthen dt or make fewer runs (--run, --gain-set)");
+  }
+}
+
+double StewartScenarioConfig::estimatedMemoryBytes() const {
+  const double runs_kept = static_cast<double>(gain_sets.size() * runs.size());
+  const double samples = samplesOf(t_end, dt);
+  double bytes = runs_kept * samples * kStewartBytesPerSampleKept + samples * kStewartBytesPerSampleRunning;
+  if (model_check.enabled) {
+    const double mc = samplesOf(model_check.t_end, dt);
+    bytes += mc * kStewartBytesPerSampleKept + std::max(0.0, mc - samples) * kStewartBytesPerSampleRunning;
+  }
+  return bytes;
 }
 
 Json toJson(const StewartScenarioConfig& c) {

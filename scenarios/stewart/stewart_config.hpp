@@ -95,6 +95,12 @@ std::string toString(StewartFault fault);
 ///     it does, so the claims can be judged on a motion that converges.
 std::vector<StewartGainSet> defaultStewartGainSets();
 
+/// Bytes per step of one run's error series kept by StewartRunResult (t: 1 double, e: 6).
+inline constexpr double kStewartBytesPerSampleKept = 7 * sizeof(double);
+/// Bytes per step of the running run's metrics temporaries (the 6-column error matrix and
+/// one column copy).
+inline constexpr double kStewartBytesPerSampleRunning = 7 * sizeof(double);
+
 struct StewartScenarioConfig {
   /// CHOSEN: the geometry preset (assets/stewart/<name>.json). "mathworks" is the 6-6
   /// platform whose masses the paper uses (section 4, ref [26]).
@@ -169,8 +175,16 @@ struct StewartScenarioConfig {
   engine::Camera camera = defaultCamera();
 
   static engine::Camera defaultCamera();
-  /// @throws ConfigError naming the field.
+  /// Checks every number for range and finiteness (naming its key), the names, and the
+  /// memory the runs would keep (estimatedMemoryBytes() <= kRunMemoryLimitBytes,
+  /// scenarios/common/memory_limit.hpp). @throws ConfigError naming the field.
   void validate() const;
+  /// [bytes] what runStewartScenario keeps in memory: every run's error series (t and
+  /// e = q - qd at every step, kStewartBytesPerSampleKept) until comparison.json is written,
+  /// plus the running run's metrics temporaries (the error matrix and a column,
+  /// kStewartBytesPerSampleRunning); the model check's run on its own horizon. In double:
+  /// inf for an absurd t_end / dt.
+  [[nodiscard]] double estimatedMemoryBytes() const;
 
   /// The gain set called `name`. @throws ConfigError if there is none.
   [[nodiscard]] const StewartGainSet& gainSet(const std::string& name) const;
