@@ -7,11 +7,15 @@
 #include "scenarios/arm2_delay/arm2_delay_config.hpp"
 #include "scenarios/arm2_delay/arm2_delay_run.hpp"
 #include "scenarios/common/output.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -21,6 +25,8 @@
 
 namespace fbsim::scenario::arm2 {
 namespace {
+
+using fbsim::testing::TempDir;
 
 struct Runs {
   std::vector<Arm2CaseResult> results;
@@ -198,6 +204,205 @@ TEST(Arm2Scenario, BadConfigValuesNameTheKey) {
   Json j = Json(Arm2DelayConfig{});
   j["cases"][0]["dleay"] = 1.0;
   EXPECT_THROW(configFromJson<Arm2DelayConfig>(j, "config"), ConfigError);
+}
+
+
+// ---- numeric inputs, memory, the URDF, determinism (docs/reliability.md) -------------------
+
+std::string refusal(const Arm2DelayConfig& cfg) {
+  try {
+    validateArm2DelayConfig(cfg);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Arm2Scenario, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    std::string key;  // must appear in the message, quoted
+    std::function<void(Arm2DelayConfig&)> spoil;
+  };
+  std::vector<Case> cases{
+      {"t_end", [](Arm2DelayConfig& c) { c.t_end = 0.0; }},
+      {"t_end", [](Arm2DelayConfig& c) { c.t_end = -1.0; }},
+      {"t_end", [](Arm2DelayConfig& c) { c.t_end = -0.0; }},
+      {"t_end", [=](Arm2DelayConfig& c) { c.t_end = nan; }},
+      {"t_end", [=](Arm2DelayConfig& c) { c.t_end = inf; }},
+      {"t_end", [](Arm2DelayConfig& c) { c.t_end = 2e5; }},
+      {"dt", [](Arm2DelayConfig& c) { c.dt = 0.0; }},
+      {"dt", [](Arm2DelayConfig& c) { c.dt = -1e-3; }},
+      {"dt", [=](Arm2DelayConfig& c) { c.dt = nan; }},
+      {"dt", [](Arm2DelayConfig& c) { c.dt = 0.02; }},
+      {"arm.m1", [](Arm2DelayConfig& c) { c.arm.m1 = 0.0; }},
+      {"arm.m2", [=](Arm2DelayConfig& c) { c.arm.m2 = nan; }},
+      {"arm.l1", [](Arm2DelayConfig& c) { c.arm.l1 = -1.0; }},
+      {"arm.l2", [=](Arm2DelayConfig& c) { c.arm.l2 = inf; }},
+      {"arm.lc1", [=](Arm2DelayConfig& c) { c.arm.lc1 = nan; }},
+      {"arm.lc2", [](Arm2DelayConfig& c) { c.arm.lc2 = 0.0; }},
+      {"arm.I1", [=](Arm2DelayConfig& c) { c.arm.I1 = nan; }},
+      {"arm.I2", [](Arm2DelayConfig& c) { c.arm.I2 = -0.0; }},
+      {"arm.g", [=](Arm2DelayConfig& c) { c.arm.g = nan; }},
+      {"plant.payload_mass", [=](Arm2DelayConfig& c) { c.plant.payload_mass = nan; }},
+      {"plant.payload_mass", [=](Arm2DelayConfig& c) { c.plant.payload_mass = inf; }},
+      {"plant.effort_limit", [](Arm2DelayConfig& c) { c.plant.effort_limit = -1.0; }},
+      {"plant.effort_limit", [=](Arm2DelayConfig& c) { c.plant.effort_limit = nan; }},
+      {"plant.urdf", [](Arm2DelayConfig& c) { c.plant.urdf.clear(); }},
+      {"controller.q0[1]", [=](Arm2DelayConfig& c) { c.controller.q0[1] = nan; }},
+      {"controller.lambda[0]", [](Arm2DelayConfig& c) { c.controller.lambda[0] = 0.0; }},
+      {"controller.k_d[1]", [](Arm2DelayConfig& c) { c.controller.k_d[1] = -5.0; }},
+      {"controller.k_d1[0]", [=](Arm2DelayConfig& c) { c.controller.k_d1[0] = nan; }},
+      {"controller.gamma0", [](Arm2DelayConfig& c) { c.controller.gamma0 = 0.0; }},
+      {"controller.Q[2][3]", [=](Arm2DelayConfig& c) { c.controller.Q[2][3] = nan; }},
+      {"controller.h[1][0]", [=](Arm2DelayConfig& c) { c.controller.h[1][0] = inf; }},
+      {"controller.gamma", [=](Arm2DelayConfig& c) { c.controller.gamma = nan; }},
+      {"controller.thetahat_initial", [=](Arm2DelayConfig& c) { c.controller.thetahat_initial = inf; }},
+      {"disturbance.amplitude[0]", [=](Arm2DelayConfig& c) { c.disturbance.amplitude[0] = nan; }},
+      {"disturbance.t_on", [](Arm2DelayConfig& c) { c.disturbance.t_on = -1.0; }},
+      {"disturbance.t_on", [=](Arm2DelayConfig& c) { c.disturbance.t_on = nan; }},
+      {"disturbance.t_off", [](Arm2DelayConfig& c) { c.disturbance.t_off = 0.5; }},  // before t_on
+      {"disturbance.t_off", [=](Arm2DelayConfig& c) { c.disturbance.t_off = inf; }},
+      {"metrics.settling_band", [](Arm2DelayConfig& c) { c.metrics.settling_band = 0.0; }},
+      {"metrics.divergence_bound", [=](Arm2DelayConfig& c) { c.metrics.divergence_bound = nan; }},
+      {"metrics.thetahat_window", [](Arm2DelayConfig& c) { c.metrics.thetahat_window = -1.0; }},
+      {"metrics.thetahat_tolerance", [=](Arm2DelayConfig& c) { c.metrics.thetahat_tolerance = inf; }},
+      {"output.csv_every", [](Arm2DelayConfig& c) { c.output.csv_every = 0; }},
+      {"cases[1].delay", [=](Arm2DelayConfig& c) { c.cases[1].delay = nan; }},
+      {"cases[1].delay", [=](Arm2DelayConfig& c) { c.cases[1].delay = inf; }},
+      {"cases[2].delay", [](Arm2DelayConfig& c) { c.cases[2].delay = -0.5; }},
+      {"cases[0].x0[2]", [=](Arm2DelayConfig& c) { c.cases[0].x0[2] = nan; }},
+  };
+  for (const Case& c : cases) {
+    Arm2DelayConfig cfg;
+    c.spoil(cfg);
+    const std::string msg = refusal(cfg);
+    EXPECT_NE(msg.find("'" + c.key + "'"), std::string::npos) << c.key << ": " << msg;
+  }
+  EXPECT_EQ(refusal(Arm2DelayConfig{}), "(accepted)");
+}
+
+TEST(Arm2Scenario, MemoryOfTheRunIsEstimatedAndBounded) {
+  // Defaults: 3 cases x 20001 samples x 24 bytes + the 2.5 s delay's lines (2502 x 32 bytes).
+  const Arm2DelayConfig defaults;
+  const Arm2MemoryEstimate m = estimateArm2Memory(defaults);
+  EXPECT_EQ(m.series_bytes, 3.0 * 20001.0 * 24.0);
+  EXPECT_EQ(m.delay_bytes, 2502.0 * 32.0);
+  EXPECT_EQ(m.longest_delay_case, 2u);
+  EXPECT_LT(m.total(), 2e6);
+  // The inputs: t_end = 1e5 s (6.7 GiB of series), dt = 1e-9 s, h = 1e308 s.
+  Arm2DelayConfig cfg;
+  cfg.t_end = 1e5;
+  std::string msg = refusal(cfg);
+  EXPECT_NE(msg.find("'t_end' = 100000 s with 'dt' = 0.001 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("about 6.71 GiB"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("limit of 2 GiB"), std::string::npos) << msg;
+  cfg.cases = {cfg.cases[0]};  // one case: 2.2 GiB, still refused; --case is not enough here
+  EXPECT_NE(refusal(cfg).find("about 2.24 GiB"), std::string::npos) << refusal(cfg);
+  cfg.t_end = 8e4;  // 1.79 GiB: accepted
+  EXPECT_EQ(refusal(cfg), "(accepted)");
+  cfg = Arm2DelayConfig{};
+  cfg.dt = 1e-9;
+  cfg.t_end = 1e-6;
+  msg = refusal(cfg);  // the 2.5 s delay needs 2.5e9 samples of delay line
+  EXPECT_NE(msg.find("'cases[2].delay' = 2.5 s with 'dt' = 1e-09 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("74.5 GiB"), std::string::npos) << msg;
+  cfg = Arm2DelayConfig{};
+  cfg.cases[1].delay = 1e308;
+  msg = refusal(cfg);
+  EXPECT_NE(msg.find("'cases[1].delay' = 1e+308 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("inf bytes"), std::string::npos) << msg;
+  // ... and runArm2Case refuses before allocating anything.
+  EXPECT_THROW(runArm2Case(cfg, cfg.cases[1], {}, false), ConfigError);
+}
+
+TEST(Arm2Scenario, FarDisturbanceAndWindowTimesDoNotOverflow) {
+  // t_off and the thetahat window far beyond the horizon: "until the end" and "the whole run"
+  // (they were converted to int64 steps, which overflowed).
+  Arm2DelayConfig cfg;
+  cfg.t_end = 0.2;
+  cfg.disturbance.t_on = 0.1;
+  cfg.disturbance.t_off = 1e300;
+  cfg.metrics.thetahat_window = 1e300;
+  EXPECT_EQ(disturbanceAtStep(cfg, 99), Eigen::Vector2d::Zero());
+  EXPECT_EQ(disturbanceAtStep(cfg, 100), Eigen::Vector2d(8.0, 6.0));
+  EXPECT_EQ(disturbanceAtStep(cfg, std::int64_t{1} << 52), Eigen::Vector2d(8.0, 6.0));
+  cfg.cases = {cfg.cases[0]};
+  const Arm2CaseResult r = runArm2Case(cfg, cfg.cases[0], {}, false);
+  const double change = std::abs(r.thetahat.back() - r.thetahat.front());  // the window is the whole run
+  EXPECT_NEAR(r.summary["thetahat_kg"]["change_over_last_window"].get<double>(), change, 1e-11 * change);
+  EXPECT_GT(change, 0.0);
+  EXPECT_GT(r.summary["l2_gain"]["int_w2"].get<double>(), 0.0);  // on from 0.1 s to the end
+}
+
+// The arm2 URDF with one change, written to a file the scenario is given (plant.urdf).
+std::filesystem::path writeArm2Variant(const std::filesystem::path& dir, const std::string& name,
+                                       const std::string& from, const std::string& to) {
+  std::string xml = readFile(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm2" / "arm2.urdf");
+  const auto pos = xml.find(from);
+  if (pos == std::string::npos) throw std::runtime_error("arm2.urdf has no '" + from + "'");
+  xml.replace(pos, from.size(), to);
+  const std::filesystem::path path = dir / (name + ".urdf");
+  std::ofstream(path) << xml;
+  return path;
+}
+
+TEST(Arm2Scenario, RefusesAUrdfThatIsNotTheTwoRevoluteJointArm) {
+  TempDir dir;
+  struct Variant {
+    std::string name, from, to, needle;
+  };
+  const std::string joint2 = "<joint name=\"joint2\" type=\"revolute\">";
+  const std::vector<Variant> variants{
+      {"prismatic_joint2", joint2, "<joint name=\"joint2\" type=\"prismatic\">",
+       "joint 'joint2' must be revolute about -y"},
+      {"vertical_axis_joint1", "<axis xyz=\"0 -1 0\"/>", "<axis xyz=\"0 0 1\"/>",
+       "joint 'joint1' must be revolute about -y"},
+      {"third_movable_joint", "<joint name=\"payload_joint\" type=\"fixed\">",
+       "<joint name=\"payload_joint\" type=\"revolute\"><axis xyz=\"0 -1 0\"/>"
+       "<limit lower=\"-1\" upper=\"1\" effort=\"0\" velocity=\"0\"/>",
+       "joint 'payload_joint' must be fixed"},
+      {"joint1_fixed", "<joint name=\"joint1\" type=\"revolute\">", "<joint name=\"joint1\" type=\"fixed\">",
+       "joint 'joint1' must be revolute"},
+  };
+  for (const Variant& v : variants) {
+    Arm2DelayConfig cfg;
+    cfg.t_end = 0.01;
+    cfg.plant.urdf = writeArm2Variant(dir.path(), v.name, v.from, v.to).string();
+    try {
+      (void)runArm2Case(cfg, cfg.cases[0], {}, false);
+      ADD_FAILURE() << v.name << ": accepted";
+    } catch (const engine::ModelError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(v.name + ".urdf"), std::string::npos) << msg;  // the file
+      EXPECT_NE(msg.find(v.needle), std::string::npos) << msg;          // the joint and the problem
+    }
+  }
+}
+
+// The whole scenario as the binary writes it (every case, the top-level summary.json and
+// config.json), twice: the same bytes in every file (arm2_delay writes no timing.json; its
+// speed goes to stdout only).
+TEST(Arm2Scenario, WholeScenarioWritesIdenticalBytes) {
+  TempDir dir;
+  Arm2DelayConfig cfg;
+  cfg.t_end = 1.2;  // past the disturbance's start at 1 s
+  for (const char* run : {"a", "b"}) {
+    const std::filesystem::path out = dir.path() / run;
+    std::vector<Arm2CaseResult> results;
+    for (const auto& c : cfg.cases) results.push_back(runArm2Case(cfg, c, out / c.name, false));
+    writeJson(out / "summary.json", evaluateArm2Claims(cfg, cfg.cases, results));
+    writeJson(out / "config.json", Json(cfg));
+  }
+  std::size_t compared = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir.path() / "a")) {
+    if (!entry.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(entry.path(), dir.path() / "a");
+    EXPECT_EQ(readFile(entry.path()), readFile(dir.path() / "b" / rel)) << rel;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2u + 2u * cfg.cases.size());
 }
 
 }  // namespace

@@ -7,10 +7,17 @@
 #include "engine/errors.hpp"
 #include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 #include "scenarios/arm3_coupled/arm3_coupled_run.hpp"
+#include "scenarios/common/output.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <utility>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -19,6 +26,7 @@ namespace fbsim::scenario {
 namespace {
 
 using control::Arm3ControllerKind;
+using fbsim::testing::TempDir;
 
 Arm3CoupledConfig shortConfig() {
   Arm3CoupledConfig c;
@@ -160,6 +168,202 @@ TEST(Arm3ScenarioRun, DeterministicAndDivergenceIsReported) {
   c = shortConfig();
   c.controller.eps_rho = -1.0;
   EXPECT_THROW((void)runArm3Coupled(c, Arm3ControllerKind::kNnacCuc, std::nullopt), ConfigError);
+}
+
+
+// ---- numeric inputs, memory, the URDF, determinism (docs/reliability.md) -------------------
+
+std::string refusal(const Arm3CoupledConfig& c) {
+  try {
+    c.validate();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Arm3ScenarioConfig, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  using C = Arm3CoupledConfig;
+  const std::vector<std::pair<std::string, std::function<void(C&)>>> cases{
+      {"simulation.t_end", [](C& c) { c.simulation.t_end = 0.0; }},
+      {"simulation.t_end", [](C& c) { c.simulation.t_end = -1.0; }},
+      {"simulation.t_end", [](C& c) { c.simulation.t_end = -0.0; }},
+      {"simulation.t_end", [=](C& c) { c.simulation.t_end = nan; }},
+      {"simulation.t_end", [=](C& c) { c.simulation.t_end = inf; }},
+      {"simulation.t_end", [](C& c) { c.simulation.t_end = 2e5; }},
+      {"simulation.t_end", [](C& c) { c.simulation.t_end = 2.0005; }},  // not a whole number of 1 ms steps
+      {"simulation.dt", [](C& c) { c.simulation.dt = 0.0; }},
+      {"simulation.dt", [=](C& c) { c.simulation.dt = nan; }},
+      {"simulation.dt", [](C& c) { c.simulation.dt = 0.1; }},
+      {"simulation.gravity[2]", [=](C& c) { c.simulation.gravity(2) = nan; }},
+      {"simulation.gravity", [](C& c) { c.simulation.gravity(0) = 9.81; }},  // not along the joint axes
+      {"simulation.urdf", [](C& c) { c.simulation.urdf.clear(); }},
+      {"simulation.effort_limit", [](C& c) { c.simulation.effort_limit = -1.0; }},
+      {"simulation.effort_limit", [=](C& c) { c.simulation.effort_limit = inf; }},
+      {"simulation.csv_every", [](C& c) { c.simulation.csv_every = 0; }},
+      {"arm.p[3]", [=](C& c) { c.arm.p[3] = nan; }},
+      {"initial.q[1]", [=](C& c) { c.initial.q(1) = nan; }},
+      {"initial.qd[2]", [=](C& c) { c.initial.qd(2) = inf; }},
+      {"uncertainty.eta0", [=](C& c) { c.uncertainty.eta0 = nan; }},
+      {"uncertainty.eta_decay", [](C& c) { c.uncertainty.eta_decay = 0.0; }},
+      {"uncertainty.chi_q_gain", [=](C& c) { c.uncertainty.chi_q_gain = inf; }},
+      {"uncertainty.chi_tau_gain", [](C& c) { c.uncertainty.chi_tau_gain = 1.0; }},
+      {"disturbance.offset[0]", [=](C& c) { c.disturbance.offset(0) = nan; }},
+      {"disturbance.amplitude[1]", [=](C& c) { c.disturbance.amplitude(1) = inf; }},
+      {"disturbance.omega[2]", [=](C& c) { c.disturbance.omega(2) = nan; }},
+      {"disturbance.phase[0]", [=](C& c) { c.disturbance.phase(0) = nan; }},
+      {"reference.offset[2]", [=](C& c) { c.reference.offset(2) = nan; }},
+      {"reference.amplitude[0]", [=](C& c) { c.reference.amplitude(0) = inf; }},
+      {"reference.omega[1]", [=](C& c) { c.reference.omega(1) = nan; }},
+      {"reference.phase[1]", [=](C& c) { c.reference.phase(1) = nan; }},
+      {"reference.xi", [](C& c) { c.reference.xi = 0.0; }},
+      {"reference.omega_n", [=](C& c) { c.reference.omega_n = nan; }},
+      {"controller.k0", [](C& c) { c.controller.k0 = -3.0; }},
+      {"controller.k1", [=](C& c) { c.controller.k1 = nan; }},
+      {"controller.k2", [](C& c) { c.controller.k2 = 0.0; }},
+      {"controller.Gamma_Theta", [=](C& c) { c.controller.Gamma_Theta = inf; }},
+      {"controller.Gamma_vartheta", [](C& c) { c.controller.Gamma_vartheta = 0.0; }},
+      {"controller.Gamma_D", [=](C& c) { c.controller.Gamma_D = nan; }},
+      {"controller.lambda_Theta", [](C& c) { c.controller.lambda_Theta = -0.2; }},
+      {"controller.lambda_vartheta", [=](C& c) { c.controller.lambda_vartheta = nan; }},
+      {"controller.lambda_D", [](C& c) { c.controller.lambda_D = 0.0; }},
+      {"controller.gamma0", [=](C& c) { c.controller.gamma0 = nan; }},
+      {"controller.Theta0", [=](C& c) { c.controller.Theta0 = nan; }},
+      {"controller.vartheta0", [=](C& c) { c.controller.vartheta0 = inf; }},
+      {"controller.D0", [=](C& c) { c.controller.D0 = nan; }},
+      {"controller.r0", [](C& c) { c.controller.r0 = -1.0; }},
+      {"controller.eps_rho", [](C& c) { c.controller.eps_rho = 0.0; }},
+      {"controller.eps_d", [=](C& c) { c.controller.eps_d = nan; }},
+      {"controller.eps_v", [](C& c) { c.controller.eps_v = -0.1; }},
+      {"controller.Gamma_r", [=](C& c) { c.controller.Gamma_r = inf; }},
+      {"rbf.nodes", [](C& c) { c.rbf.nodes = 0; }},
+      {"rbf.nodes", [](C& c) { c.rbf.nodes = 1000000000; }},
+      {"rbf.width", [](C& c) { c.rbf.width = 0.0; }},
+      {"rbf.e2_lower[0]", [=](C& c) { c.rbf.e2_lower(0) = nan; }},
+      {"rbf.qd_upper[2]", [=](C& c) { c.rbf.qd_upper(2) = inf; }},
+      {"rbf.r_upper", [=](C& c) { c.rbf.r_upper = nan; }},
+      {"evaluation.t_start", [=](C& c) { c.evaluation.t_start = nan; }},
+      {"evaluation.t_start", [](C& c) { c.evaluation.t_start = 20.0; }},
+      {"evaluation.max_error_norm", [](C& c) { c.evaluation.max_error_norm = 0.0; }},
+      {"evaluation.max_abs_torque", [=](C& c) { c.evaluation.max_abs_torque = inf; }},
+      {"evaluation.controllers", [](C& c) { c.evaluation.controllers.clear(); }},
+      {"evaluation.controllers", [](C& c) { c.evaluation.controllers = {"ac", "nnac", "ac"}; }},
+  };
+  for (const auto& [key, spoil] : cases) {
+    C c;
+    spoil(c);
+    const std::string msg = refusal(c);
+    EXPECT_NE(msg.find("'" + key + "'"), std::string::npos) << key << ": " << msg;
+  }
+  EXPECT_EQ(refusal(C{}), "(accepted)");
+}
+
+TEST(Arm3ScenarioConfig, MemoryOfTheRunIsEstimatedAndBounded) {
+  // Defaults: 20001 samples x (192 bytes of the running controller + 2 x 56 kept).
+  const Arm3CoupledConfig defaults;
+  EXPECT_EQ(defaults.estimatedMemoryBytes(), 20001.0 * (192.0 + 2.0 * 56.0));
+  Arm3CoupledConfig c;
+  c.simulation.t_end = 1e5;  // the input: 28 GiB
+  std::string msg = refusal(c);
+  EXPECT_NE(msg.find("'simulation.t_end' = 100000 s with 'simulation.dt' = 0.001 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("about 28.3 GiB"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("limit of 2 GiB"), std::string::npos) << msg;
+  EXPECT_THROW((void)runArm3Coupled(c, Arm3ControllerKind::kAdaptive, std::nullopt), ConfigError);
+  c.simulation.t_end = 7000.0;  // 7e6 samples x 304 bytes = 1.98 GiB: accepted
+  EXPECT_EQ(refusal(c), "(accepted)");
+  c.evaluation.controllers = {"ac"};  // one controller: 192 bytes per sample
+  c.simulation.t_end = 11000.0;
+  EXPECT_EQ(refusal(c), "(accepted)");
+  c = Arm3CoupledConfig{};
+  c.simulation.dt = 1e-9;  // the input: 2e10 steps
+  msg = refusal(c);
+  EXPECT_NE(msg.find("'simulation.dt' = 1e-09 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("GiB in memory"), std::string::npos) << msg;
+}
+
+// The arm3 URDF with one change, written where simulation.urdf (absolute) points.
+std::filesystem::path writeArm3Variant(const std::filesystem::path& dir, const std::string& name,
+                                       const std::string& from, const std::string& to) {
+  std::ifstream in(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm3" / "arm3.urdf");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto pos = xml.find(from);
+  if (pos == std::string::npos) throw std::runtime_error("arm3.urdf has no '" + from + "'");
+  xml.replace(pos, from.size(), to);
+  const std::filesystem::path path = dir / (name + ".urdf");
+  std::ofstream(path) << xml;
+  return path;
+}
+
+TEST(Arm3ScenarioRun, RefusesAUrdfThatIsNotThreeRevoluteJointsAboutVerticalAxes) {
+  TempDir dir;
+  struct Variant {
+    std::string name, from, to, needle;
+  };
+  const std::string joint1 = "<joint name=\"joint1\" type=\"continuous\">";
+  const std::vector<Variant> variants{
+      // The input: joint 1 prismatic (along z), which was simulated without a word.
+      {"prismatic_joint1", joint1,
+       "<joint name=\"joint1\" type=\"prismatic\"><limit lower=\"-1\" upper=\"1\" effort=\"0\" velocity=\"0\"/>",
+       "joint 'joint1' is prismatic, not revolute"},
+      {"horizontal_axis_joint2", "<origin xyz=\"1 0 0\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 0 1\"/>",
+       "<origin xyz=\"1 0 0\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>", "joint 'joint2' must turn about its parent's z axis"},
+      {"tilted_mount", "<link name=\"base\">",
+       "<link name=\"world\"/><joint name=\"mount\" type=\"fixed\"><parent link=\"world\"/><child link=\"base\"/>"
+       "<origin xyz=\"0 0 0\" rpy=\"1.5707963267948966 0 0\"/></joint><link name=\"base\"><inertial><mass value=\"1\"/>"
+       "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>",
+       "joint 'mount' rotates the frame of joint 'joint1'"},
+      {"fourth_joint", "</robot>",
+       "<joint name=\"joint4\" type=\"continuous\"><parent link=\"link3\"/><child link=\"link4\"/>"
+       "<origin xyz=\"2 0 0\"/><axis xyz=\"0 0 1\"/></joint><link name=\"link4\"><inertial><mass value=\"1\"/>"
+       "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link></robot>",
+       "expected 3 movable joints, got 4 (joint1, joint2, joint3, joint4)"},
+  };
+  for (const Variant& v : variants) {
+    Arm3CoupledConfig c = shortConfig();
+    c.simulation.t_end = 0.1;
+    c.evaluation.t_start = 0.0;
+    c.simulation.urdf = writeArm3Variant(dir.path(), v.name, v.from, v.to).string();
+    try {
+      (void)runArm3Coupled(c, Arm3ControllerKind::kAdaptive, std::nullopt);
+      ADD_FAILURE() << v.name << ": accepted";
+    } catch (const engine::ModelError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(v.name + ".urdf"), std::string::npos) << msg;  // the file
+      EXPECT_NE(msg.find(v.needle), std::string::npos) << msg;          // the joint and the problem
+    }
+  }
+}
+
+// Every file the binary writes (per controller data.csv and summary.json, comparison.json,
+// config.json), twice: the same bytes (arm3_coupled writes no timing.json; its wall time
+// goes to stderr only).
+TEST(Arm3ScenarioRun, WholeScenarioWritesIdenticalBytes) {
+  TempDir dir;
+  Arm3CoupledConfig c = shortConfig();
+  c.simulation.t_end = 0.5;
+  c.evaluation.t_start = 0.1;
+  for (const char* run : {"a", "b"}) {
+    const std::filesystem::path out = dir.path() / run;
+    std::vector<Arm3RunResult> results;
+    for (const std::string& name : c.evaluation.controllers)
+      results.push_back(runArm3Coupled(c, control::parseArm3ControllerKind(name), out / name));
+    writeJson(out / "comparison.json", compareArm3Runs(c, results));
+    writeJson(out / "config.json", Json(c));
+  }
+  std::size_t compared = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir.path() / "a")) {
+    if (!entry.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(entry.path(), dir.path() / "a");
+    std::ifstream fa(entry.path(), std::ios::binary), fb(dir.path() / "b" / rel, std::ios::binary);
+    const std::string a((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
+    const std::string b((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+    EXPECT_FALSE(a.empty()) << rel;
+    EXPECT_EQ(a, b) << rel;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2u + 2u * c.evaluation.controllers.size());
 }
 
 }  // namespace
