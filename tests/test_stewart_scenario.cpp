@@ -15,6 +15,9 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <utility>
+#include <vector>
 #include <fstream>
 #include <sstream>
 
@@ -580,6 +583,84 @@ TEST(StewartConfig, GainSetsFromSettingsAndFiles) {
   EXPECT_THROW(runStewart(defaults, "table1", "tcac_fast", "/nonexistent"), ConfigError);
   EXPECT_THROW(runStewart(defaults, "nope", "tcac", "/nonexistent"), ConfigError);
   EXPECT_THROW(runStewart(defaults, "model_check", "tcac", "/nonexistent"), ConfigError);
+}
+
+
+// ---- numeric inputs and memory (docs/reliability.md) --------------------------------------
+
+TEST(StewartConfig, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  using C = StewartScenarioConfig;
+  const std::vector<std::pair<std::string, std::function<void(C&)>>> cases{
+      {"t_end", [](C& c) { c.t_end = 0.0; }},
+      {"t_end", [](C& c) { c.t_end = -1.0; }},
+      {"t_end", [](C& c) { c.t_end = -0.0; }},
+      {"t_end", [=](C& c) { c.t_end = nan; }},
+      {"t_end", [=](C& c) { c.t_end = inf; }},
+      {"t_end", [](C& c) { c.t_end = 1e-4; }},   // shorter than one step
+      {"t_end", [](C& c) { c.t_end = 0.0505; }},  // not a whole number of steps
+      {"dt", [=](C& c) { c.dt = nan; }},
+      {"dt", [](C& c) { c.dt = -1e-3; }},
+      {"q0", [=](C& c) { c.q0[2] = nan; }},
+      {"qd", [=](C& c) { c.qd[5] = inf; }},
+      {"gravity", [=](C& c) { c.gravity = nan; }},
+      {"impulse.amplitude", [=](C& c) { c.impulse.amplitude = inf; }},
+      {"impulse.t_on", [=](C& c) { c.impulse.t_on = nan; }},
+      {"impulse.t_off", [=](C& c) { c.impulse.t_off = inf; }},
+      {"impulse.t_off", [](C& c) { c.impulse.t_off = 0.3; }},  // before t_on
+      {"erp", [=](C& c) { c.erp = nan; }},
+      {"max_applied_impulse", [=](C& c) { c.max_applied_impulse = inf; }},
+      {"loop_error_limit", [=](C& c) { c.loop_error_limit = nan; }},
+      {"loop_error_limit", [=](C& c) { c.loop_error_limit = inf; }},
+      {"divergence_limit", [](C& c) { c.divergence_limit = 0.0; }},
+      {"divergence_limit", [=](C& c) { c.divergence_limit = inf; }},
+      {"condition_warning", [=](C& c) { c.condition_warning = inf; }},
+      {"condition_warning", [](C& c) { c.condition_warning = 0.5; }},
+      {"csv_stride", [](C& c) { c.csv_stride = 0; }},
+      {"recovery_band.position_m", [=](C& c) { c.recovery_band.position_m = nan; }},
+      {"model_check.amplitude", [=](C& c) { c.model_check.amplitude[0] = nan; }},
+      {"model_check.frequency", [=](C& c) { c.model_check.frequency = nan; }},
+      {"model_check.t_end", [=](C& c) { c.model_check.t_end = nan; }},
+      {"model_check.t_end", [](C& c) { c.model_check.t_end = 1.0005; }},
+      {"model_check.settle_time", [=](C& c) { c.model_check.settle_time = nan; }},
+      {"model_check.tracking_tolerance", [=](C& c) { c.model_check.tracking_tolerance = inf; }},
+      {"model_check.jacobian_tolerance", [](C& c) { c.model_check.jacobian_tolerance = 0.0; }},
+      {"model_check.residual_tolerance", [=](C& c) { c.model_check.residual_tolerance = nan; }},
+  };
+  for (const auto& [key, spoil] : cases) {
+    C c;
+    spoil(c);
+    const std::string msg = thrownMessage([&] { c.validate(); });
+    EXPECT_NE(msg.find("'" + key + "'"), std::string::npos) << key << ": " << msg;
+  }
+  // The gains (TcacParams / AcParams) and the camera check themselves, named by their struct.
+  C c;
+  c.tcac.alpha = nan;
+  EXPECT_NE(thrownMessage([&] { c.validate(); }).find("TcacParams.alpha"), std::string::npos);
+  const C defaults;
+  EXPECT_EQ(thrownMessage([&] { defaults.validate(); }), "(nothing thrown)");
+}
+
+TEST(StewartConfig, MemoryOfTheRunsIsEstimatedAndBounded) {
+  // Defaults: 8 runs x 5001 samples x 56 bytes kept, 56 bytes of temporaries per sample of
+  // the running run, and the model check's 2001 samples.
+  const StewartScenarioConfig defaults;
+  EXPECT_EQ(defaults.estimatedMemoryBytes(), 8.0 * 5001.0 * 56.0 + 5001.0 * 56.0 + 2001.0 * 56.0);
+  StewartScenarioConfig c;
+  c.dt = 1e-9;  // the input: 5e9 steps per run
+  std::string msg = thrownMessage([&] { c.validate(); });
+  EXPECT_NE(msg.find("'t_end' = 5 s with 'dt' = 1e-09 s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("GiB in memory"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("limit of 2 GiB"), std::string::npos) << msg;
+  EXPECT_THROW(runStewart(c, "scaled", "tcac", "/nonexistent"), ConfigError);  // before any allocation
+  StewartScenarioConfig longer;
+  longer.t_end = 1e4;  // 8 runs x 1e7 samples: 4.7 GiB
+  msg = thrownMessage([&] { longer.validate(); });
+  EXPECT_NE(msg.find("about 4.69 GiB"), std::string::npos) << msg;
+  longer.gain_sets = {"scaled"};
+  longer.runs = {"tcac"};  // one run of 1e4 s: 1.04 GiB, accepted
+  EXPECT_EQ(thrownMessage([&] { longer.validate(); }), "(nothing thrown)");
 }
 
 }  // namespace
