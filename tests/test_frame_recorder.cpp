@@ -1,6 +1,8 @@
 // FrameRecorder and the ffmpeg helper: frame files at the requested rate of simulated
 // time, stale frames removed, and video assembly with a stand-in ffmpeg on PATH (the
-// real one is not needed to check the command line and the error paths).
+// real one is not needed to check the command line and the error paths); and one real
+// encode with the ffmpeg that scripts/setup.sh installs (scripts/packages.txt), read back
+// with its ffprobe.
 
 #include "engine/frame_recorder.hpp"
 #include "engine/video.hpp"
@@ -9,12 +11,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace fbsim::engine {
 namespace {
@@ -184,6 +189,70 @@ TEST(Video, FailingFfmpegReportsStatusAndLog) {
     EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;
     EXPECT_NE(msg.find("29.97"), std::string::npos) << msg;
   }
+}
+
+
+// Runs `command` through the shell; returns its exit status and standard output.
+std::pair<int, std::string> runCommand(const std::string& command) {
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return {-1, ""};
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  return {::pclose(pipe), out};
+}
+
+// "key=value" lines (ffprobe -of default=noprint_wrappers=1) as a map.
+std::map<std::string, std::string> keyValues(const std::string& text) {
+  std::map<std::string, std::string> m;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) m[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return m;
+}
+
+// --video after the README's set-up: the real ffmpeg encodes the recorder's frames, and a
+// decoder (ffprobe, installed with ffmpeg) reads back as many frames of the size asked for.
+// Fails (rather than skips) without ffmpeg: scripts/setup.sh must have installed it.
+TEST(Video, RealFfmpegEncodesFramesThatDecodeBack) {
+  const auto ffmpeg = findExecutable("ffmpeg");
+  const auto ffprobe = findExecutable("ffprobe");
+  ASSERT_TRUE(ffmpeg.has_value() && ffprobe.has_value())
+      << "ffmpeg / ffprobe not on PATH: scripts/setup.sh installs them (scripts/packages.txt lists ffmpeg)";
+  TempDir dir("video_real");
+  RenderOptions o = smallOptions(dir.path / "frames");
+  o.fps = 10.0;
+  o.size = ImageSize{64, 48};
+  o.video_path = dir.path / "videos" / "run.mp4";
+  FrameRecorder recorder(o);
+  Geometry box;
+  box.shape = Box{{0.5, 0.5, 0.5}};
+  for (int n = 0; n < 7; ++n) {  // t = 0, 0.1, ..., 0.6 s at 10 fps: 7 frames, the box moving
+    Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
+    X_WG.translation() = Eigen::Vector3d(0.2 * n, 0.0, 0.0);
+    ASSERT_TRUE(recorder.maybeCapture(0.1 * n, {PlacedGeometry{&box, X_WG}}));
+  }
+  ASSERT_EQ(recorder.framesWritten(), 7);
+  const auto video = recorder.finish();
+  ASSERT_TRUE(video.has_value());
+  ASSERT_TRUE(std::filesystem::exists(*video));
+  EXPECT_GT(std::filesystem::file_size(*video), 0u);
+  // -count_frames decodes the whole stream: nb_read_frames is what a player would show.
+  const auto [status, out] =
+      runCommand("'" + ffprobe->string() +
+                 "' -v error -select_streams v:0 -count_frames -show_entries "
+                 "stream=codec_type,width,height,pix_fmt,r_frame_rate,nb_read_frames -of default=noprint_wrappers=1 '" +
+                 video->string() + "'");
+  ASSERT_EQ(status, 0) << out;
+  const auto info = keyValues(out);
+  EXPECT_EQ(info.count("codec_type") ? info.at("codec_type") : "", "video") << out;
+  EXPECT_EQ(info.count("width") ? info.at("width") : "", "64") << out;
+  EXPECT_EQ(info.count("height") ? info.at("height") : "", "48") << out;
+  EXPECT_EQ(info.count("pix_fmt") ? info.at("pix_fmt") : "", "yuv420p") << out;
+  EXPECT_EQ(info.count("r_frame_rate") ? info.at("r_frame_rate") : "", "10/1") << out;
+  EXPECT_EQ(info.count("nb_read_frames") ? info.at("nb_read_frames") : "", "7") << out;
 }
 
 }  // namespace
