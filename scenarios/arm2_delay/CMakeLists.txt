@@ -54,3 +54,49 @@ set_tests_properties(arm2_delay_frames PROPERTIES FIXTURES_SETUP arm2_delay_fram
 add_test(NAME arm2_delay_frames_check COMMAND /usr/bin/python3 ${FBSIM_SCRIPTS_DIR}/check_frames.py
          ${ARM2_SMOKE_OUT}/frames 320x240 5)
 set_tests_properties(arm2_delay_frames_check PROPERTIES FIXTURES_REQUIRED arm2_delay_frames)
+
+# Numeric inputs and memory (docs/reliability.md, "Numeric inputs and robot checks, per
+# scenario"): refused before the run, naming the key; the memory estimate and its limit.
+fbsim_add_failure_test(arm2_delay_rejects_nan_t_end "arm2_delay: error: config: 't_end' must be in \\[dt, 1e5\\] s \\(got nan\\)"
+  $<TARGET_FILE:arm2_delay> --t-end nan --out ${ARM2_SMOKE_OUT}/bad_numbers)
+fbsim_add_failure_test(arm2_delay_rejects_zero_t_end "arm2_delay: error: config: 't_end' must be in \\[dt, 1e5\\] s \\(got 0\\)"
+  $<TARGET_FILE:arm2_delay> --t-end 0 --out ${ARM2_SMOKE_OUT}/bad_numbers)
+fbsim_add_failure_test(arm2_delay_rejects_negative_zero_t_end "arm2_delay: error: config: 't_end' must be in .*\\(got -0\\)"
+  $<TARGET_FILE:arm2_delay> --t-end -0 --out ${ARM2_SMOKE_OUT}/bad_numbers)
+fbsim_add_failure_test(arm2_delay_rejects_long_horizon
+  "arm2_delay: error: config: 't_end' = 100000 s with 'dt' = 0.001 s: the run would keep about 6.71 GiB in memory .*limit of 2 GiB"
+  $<TARGET_FILE:arm2_delay> --t-end 1e5 --out ${ARM2_SMOKE_OUT}/bad_numbers)
+fbsim_add_failure_test(arm2_delay_rejects_tiny_dt
+  "arm2_delay: error: config: 'cases\\[2\\].delay' = 2.5 s with 'dt' = 1e-09 s: the run would keep about 74.5 GiB"
+  $<TARGET_FILE:arm2_delay> --set dt=1e-9 --out ${ARM2_SMOKE_OUT}/bad_numbers)
+file(WRITE ${ARM2_SMOKE_OUT}/huge_delay.json "{\"cases\": [{\"name\": \"huge\", \"delay\": 1e308, \"x0\": [1.57, 0, 0, 0]}]}\n")
+fbsim_add_failure_test(arm2_delay_rejects_huge_delay
+  "arm2_delay: error: config: 'cases\\[0\\].delay' = 1e\\+308 s with 'dt' = 0.001 s: the run would keep about inf bytes"
+  $<TARGET_FILE:arm2_delay> --config ${ARM2_SMOKE_OUT}/huge_delay.json --out ${ARM2_SMOKE_OUT}/bad_numbers)
+fbsim_add_failure_test(arm2_delay_rejects_negative_gain "arm2_delay: error: config: 'controller.k_d\\[1\\]' must be positive"
+  $<TARGET_FILE:arm2_delay> --set controller.k_d=[10,-5] --out ${ARM2_SMOKE_OUT}/bad_numbers)
+# A URDF that is not the 2-revolute-joint arm (joint2 prismatic): refused naming file and joint.
+file(READ ${FBSIM_ASSETS_DIR}/arm2/arm2.urdf _arm2_urdf)
+string(REPLACE "<joint name=\"joint2\" type=\"revolute\">" "<joint name=\"joint2\" type=\"prismatic\">" _arm2_urdf "${_arm2_urdf}")
+file(WRITE ${ARM2_SMOKE_OUT}/arm2_prismatic_joint2.urdf "${_arm2_urdf}")
+fbsim_add_failure_test(arm2_delay_rejects_prismatic_joint
+  "arm2_delay: error: .*arm2_prismatic_joint2\\.urdf: arm2 scenario: joint 'joint2' must be revolute about -y"
+  $<TARGET_FILE:arm2_delay> --t-end 0.01 --set plant.urdf=${ARM2_SMOKE_OUT}/arm2_prismatic_joint2.urdf
+  --out ${ARM2_SMOKE_OUT}/bad_numbers)
+# Determinism: two runs of one config write the same bytes in every file.
+foreach(_run a b)
+  add_test(NAME arm2_delay_determinism_${_run} COMMAND arm2_delay --t-end 1.2 --out ${ARM2_SMOKE_OUT}/determinism_${_run})
+  set_tests_properties(arm2_delay_determinism_${_run} PROPERTIES FIXTURES_SETUP arm2_delay_determinism)
+endforeach()
+add_test(NAME arm2_delay_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${ARM2_SMOKE_OUT}/determinism_a
+  -DFBSIM_B=${ARM2_SMOKE_OUT}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=8
+  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
+set_tests_properties(arm2_delay_determinism PROPERTIES FIXTURES_REQUIRED arm2_delay_determinism)
+# --video with the ffmpeg of scripts/packages.txt: the MP4 decodes to the frames written.
+add_test(NAME arm2_delay_video COMMAND arm2_delay --case h0.5_X02 --t-end 0.3 --fps 20 --size 320x240
+         --frames ${ARM2_SMOKE_OUT}/video_frames --video ${ARM2_SMOKE_OUT}/video/arm2.mp4 --out ${ARM2_SMOKE_OUT}/video_run)
+set_tests_properties(arm2_delay_video PROPERTIES FIXTURES_SETUP arm2_delay_video)
+add_test(NAME arm2_delay_video_check COMMAND ${CMAKE_COMMAND} -DFBSIM_VIDEO=${ARM2_SMOKE_OUT}/video/arm2_h0.5_X02.mp4
+         -DFBSIM_FRAMES=${ARM2_SMOKE_OUT}/video_frames/h0.5_X02 -DFBSIM_WIDTH=320 -DFBSIM_HEIGHT=240
+         -P ${CMAKE_SOURCE_DIR}/tests/check_video.cmake)
+set_tests_properties(arm2_delay_video_check PROPERTIES FIXTURES_REQUIRED arm2_delay_video)

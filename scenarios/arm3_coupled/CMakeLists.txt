@@ -56,3 +56,36 @@ set_tests_properties(arm3_coupled_frames PROPERTIES FIXTURES_SETUP arm3_coupled_
 add_test(NAME arm3_coupled_frames_check COMMAND /usr/bin/python3 ${FBSIM_SCRIPTS_DIR}/check_frames.py
          ${smoke}/frames 320x240 5)
 set_tests_properties(arm3_coupled_frames_check PROPERTIES FIXTURES_REQUIRED arm3_coupled_frames)
+
+# Numeric inputs and memory (docs/reliability.md, "Numeric inputs and robot checks, per
+# scenario"): refused before the run, naming the key; the memory estimate and its limit.
+# (--t-end 0 / -1 / -0 / nan reach the config only once main.cpp passes every given value.)
+fbsim_add_failure_test(arm3_coupled_rejects_zero_t_end "arm3_coupled: error: config: 'simulation.t_end' must be in \\(0, 1e5\\] s \\(got 0\\)"
+  $<TARGET_FILE:arm3_coupled> --set simulation.t_end=0 --out ${smoke}/bad)
+fbsim_add_failure_test(arm3_coupled_rejects_long_horizon
+  "arm3_coupled: error: config: 'simulation.t_end' = 100000 s with 'simulation.dt' = 0.001 s: the run would keep about 28.3 GiB in memory .*limit of 2 GiB"
+  $<TARGET_FILE:arm3_coupled> --t-end 1e5 --out ${smoke}/bad)
+fbsim_add_failure_test(arm3_coupled_rejects_tiny_dt
+  "arm3_coupled: error: config: 'simulation.t_end' = 20 s with 'simulation.dt' = 1e-09 s: the run would keep about"
+  $<TARGET_FILE:arm3_coupled> --set simulation.dt=1e-9 --out ${smoke}/bad)
+fbsim_add_failure_test(arm3_coupled_rejects_horizontal_gravity "arm3_coupled: error: config: 'simulation.gravity' must be vertical"
+  $<TARGET_FILE:arm3_coupled> --set simulation.gravity=[9.81,0,0] --out ${smoke}/bad)
+fbsim_add_failure_test(arm3_coupled_rejects_repeated_controller "'evaluation.controllers': 'ac' appears twice"
+  $<TARGET_FILE:arm3_coupled> --set "evaluation.controllers=[\"ac\",\"ac\"]" --out ${smoke}/bad)
+# The issue's URDF: joint 1 prismatic (simulated another robot without a word before).
+file(READ ${FBSIM_ASSETS_DIR}/arm3/arm3.urdf _arm3_urdf)
+string(REPLACE "<joint name=\"joint1\" type=\"continuous\">"
+  "<joint name=\"joint1\" type=\"prismatic\"><limit lower=\"-1\" upper=\"1\" effort=\"0\" velocity=\"0\"/>" _arm3_urdf "${_arm3_urdf}")
+file(WRITE ${smoke}/arm3_prismatic_joint1.urdf "${_arm3_urdf}")
+fbsim_add_failure_test(arm3_coupled_rejects_prismatic_joint
+  "arm3_coupled: error: .*arm3_prismatic_joint1\\.urdf: joint 'joint1' is prismatic, not revolute \\(arm3_coupled simulates the planar arm of \\(51\\): three revolute joints"
+  $<TARGET_FILE:arm3_coupled> --t-end 1.5 --quiet --set simulation.urdf=${smoke}/arm3_prismatic_joint1.urdf --out ${smoke}/bad)
+# Determinism: two runs of one config write the same bytes in every file.
+foreach(_run a b)
+  add_test(NAME arm3_coupled_determinism_${_run} COMMAND arm3_coupled --t-end 1.2 --quiet --out ${smoke}/determinism_${_run})
+  set_tests_properties(arm3_coupled_determinism_${_run} PROPERTIES FIXTURES_SETUP arm3_coupled_determinism)
+endforeach()
+add_test(NAME arm3_coupled_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smoke}/determinism_a
+  -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=8
+  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
+set_tests_properties(arm3_coupled_determinism PROPERTIES FIXTURES_REQUIRED arm3_coupled_determinism)

@@ -34,3 +34,28 @@ add_test(NAME stewart_frames COMMAND stewart --gain-set scaled --run tcac --t-en
 set_tests_properties(stewart_frames PROPERTIES FIXTURES_SETUP stewart_frames)
 add_test(NAME stewart_frames_check COMMAND /usr/bin/python3 ${FBSIM_SCRIPTS_DIR}/check_frames.py ${smoke}/frames 320x240 4)
 set_tests_properties(stewart_frames_check PROPERTIES FIXTURES_REQUIRED stewart_frames)
+
+# Numeric inputs and memory (docs/reliability.md, "Numeric inputs and robot checks, per
+# scenario"): refused before the run, naming the key; the memory estimate and its limit.
+# (--t-end 0 / -1 / -0 / nan reach the config only once main.cpp passes every given value.)
+fbsim_add_failure_test(stewart_rejects_zero_t_end "stewart: error: config: 't_end' must be in \\(0, 1e4\\] s \\(got 0\\)"
+  $<TARGET_FILE:stewart> --set t_end=0 --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_partial_step "stewart: error: config: 't_end' must be a whole number of steps dt"
+  $<TARGET_FILE:stewart> --t-end 0.0505 --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_long_horizon
+  "stewart: error: config: 't_end' = 10000 s with 'dt' = 0.001 s: the run would keep about 4.69 GiB in memory .*limit of 2 GiB"
+  $<TARGET_FILE:stewart> --t-end 1e4 --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_tiny_dt "stewart: error: config: 't_end' = 5 s with 'dt' = 1e-09 s: the run would keep about"
+  $<TARGET_FILE:stewart> --set dt=1e-9 --out ${smoke}/bad)
+fbsim_add_failure_test(stewart_rejects_impulse_before_its_start "stewart: error: config: 'impulse.t_off' must be later than impulse.t_on"
+  $<TARGET_FILE:stewart> --set impulse.t_off=0.3 --out ${smoke}/bad)
+# Determinism: two runs of one config write the same bytes in every file but timing.json.
+foreach(_run a b)
+  add_test(NAME stewart_determinism_${_run} COMMAND stewart --gain-set scaled --t-end 0.45 --set model_check.t_end=0.6
+           --quiet --out ${smoke}/determinism_${_run})
+  set_tests_properties(stewart_determinism_${_run} PROPERTIES FIXTURES_SETUP stewart_determinism)
+endforeach()
+add_test(NAME stewart_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smoke}/determinism_a
+  -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=12
+  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
+set_tests_properties(stewart_determinism PROPERTIES FIXTURES_REQUIRED stewart_determinism)
