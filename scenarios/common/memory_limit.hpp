@@ -17,11 +17,15 @@
 
 namespace fbsim::scenario {
 
-/// CHOSEN: 2 GiB. The default runs need 1-3 MB (arm2_delay 1.4 MB, arm3_coupled 6.1 MB,
-/// stewart 2.6 MB), so the limit leaves three orders of magnitude for longer horizons and
-/// finer steps (arm3_coupled: 7e6 steps of its three controllers, 2 h at dt = 1 ms) while
-/// a run stays below what a laptop can hold; a run that would need more is almost always
-/// a typo (t_end = 1e5 for 1e1, dt = 1e-9 for 1e-3, a delay of 1e308 s).
+/// CHOSEN: 2 GiB. The default runs need 1.5-6 MB by these estimates (arm2_delay 1.5 MB,
+/// arm3_coupled 6.1 MB, stewart 2.6 MB), so the limit leaves three orders of magnitude for
+/// longer horizons and finer steps (arm3_coupled: 7e6 steps of its three controllers, ~2 h
+/// at dt = 1 ms; stewart: 4e6 steps of its eight runs) while a run stays well below what a
+/// laptop holds; a run that would need more is almost always a typo (t_end = 1e5 for 1e1,
+/// dt = 1e-9 for 1e-3, a delay of 1e308 s). The estimates are upper bounds: the peak
+/// resident memory measured over long runs grows by 0.7-0.9 times the estimate (arm2_delay
+/// 15 MB for 21.5 MB estimated over 3e5 extra steps, arm3_coupled 42 for 60, stewart 7.5
+/// for 8.3).
 inline constexpr double kRunMemoryLimitBytes = 2.0 * 1024.0 * 1024.0 * 1024.0;
 
 /// "1.23 GiB", "456 MiB", "789 kiB", "12 bytes"; "inf bytes" / "nan bytes" spelled out.
