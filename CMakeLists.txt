@@ -15,9 +15,19 @@ endif()
 option(FBSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FBSIM_BENCH "Build the benchmarks in bench/" ON)
 option(FBSIM_WERROR "Treat warnings in the project's own code as errors" ON)
+option(FBSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang, -fsanitize=fuzzer,address,undefined; scripts/fuzz.sh)" OFF)
 
 if(FBSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FBSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FBSIM_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer and the sanitizers in every project target; only fuzz/ links the fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -60,6 +70,8 @@ add_subdirectory(control)
 add_subdirectory(engine)
 add_subdirectory(scenarios)
 add_subdirectory(tests)
+# Fuzz targets: libFuzzer binaries with FBSIM_FUZZ=ON, else regression tests run by ctest.
+add_subdirectory(fuzz)
 if(FBSIM_BENCH)
   add_subdirectory(bench)
 endif()

@@ -8,6 +8,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <initializer_list>
 #include <fstream>
@@ -63,6 +65,47 @@ void requireFinite(const std::string& where, const std::string& what, std::initi
   for (double v : values) {
     if (!std::isfinite(v)) throw ModelError(where + ": " + what + " is not finite (got " + shown + ")");
   }
+}
+
+// urdfdom's message for a value it cannot read names the element but not always the text
+// ("inertia element ixx is not a valid double"): the numeric attributes whose text is not
+// a list of finite numbers, e.g. 'ixx="nan"', for the message (at most three).
+std::string unreadableNumbers(const std::string& xml) {
+  static const char* const kNumeric[] = {"value", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "xyz", "rpy", "size",
+                                         "radius", "length", "scale", "lower", "upper", "effort", "velocity",
+                                         "damping", "friction", "rgba", "multiplier", "offset", "soft_lower_limit",
+                                         "soft_upper_limit", "k_position", "k_velocity", "rising", "falling"};
+  std::string found;
+  int count = 0;
+  for (std::size_t at = 0; at < xml.size() && count < 3; ++at) {
+    if (at == 0 || !std::isspace(static_cast<unsigned char>(xml[at - 1]))) continue;
+    for (const char* name : kNumeric) {
+      const std::size_t len = std::char_traits<char>::length(name);
+      if (xml.compare(at, len, name) != 0) continue;
+      std::size_t k = at + len;
+      while (k < xml.size() && std::isspace(static_cast<unsigned char>(xml[k]))) ++k;
+      if (k >= xml.size() || xml[k] != '=') continue;
+      ++k;
+      while (k < xml.size() && std::isspace(static_cast<unsigned char>(xml[k]))) ++k;
+      if (k >= xml.size() || (xml[k] != '"' && xml[k] != '\'')) continue;
+      const auto end = xml.find(xml[k], k + 1);
+      if (end == std::string::npos) continue;
+      const std::string text = xml.substr(k + 1, end - k - 1);
+      std::istringstream tokens(text);
+      bool ok = true;
+      for (std::string t; ok && tokens >> t;) {
+        double v = 0.0;
+        const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+        ok = ec == std::errc() && ptr == t.data() + t.size() && std::isfinite(v);
+      }
+      if (!ok) {
+        found += (found.empty() ? "" : ", ") + std::string(name) + "=\"" + (text.size() > 40 ? text.substr(0, 40) + "..." : text) + "\"";
+        ++count;
+      }
+      break;
+    }
+  }
+  return found;
 }
 
 void checkPose(const urdf::Pose& pose, const std::string& where, const std::string& what) {
@@ -175,6 +218,11 @@ UrdfInertial toInertial(const urdf::Inertial& in, const std::string& where) {
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(out.I_I);
   const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+  if (!ev.allFinite()) {
+    std::ostringstream os;
+    os << where << ": inertia tensor is too large to decompose (principal moments " << ev.transpose() << " kg m^2)";
+    throw ModelError(os.str());
+  }
   if (ev(0) <= 0.0) {
     std::ostringstream os;
     os << where << ": inertia tensor is not positive definite (principal moments " << ev.transpose() << " kg m^2)";
@@ -404,7 +452,11 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
     log = capture.text();
     errors = capture.errors();
   }
-  if (!model) throw ModelError(source + ": invalid URDF: " + (log.empty() ? std::string("parser rejected it") : log));
+  if (!model) {
+    const std::string numbers = unreadableNumbers(xml);
+    throw ModelError(source + ": invalid URDF: " + (log.empty() ? std::string("parser rejected it") : log) +
+                     (numbers.empty() ? "" : " (not finite numbers: " + numbers + ")"));
+  }
   // urdfdom links hold their children by shared_ptr; a malformed model whose joints form
   // a loop is a reference cycle that would never be freed. Cut the links' child lists
   // once the conversion is done, on success or on error.
@@ -418,7 +470,10 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
     }
   } cut{*model};
   // urdfdom kept a link it could not read to the end (see CapturedLog::errors).
-  if (!errors.empty()) throw ModelError(source + ": invalid URDF: " + errors);
+  if (!errors.empty()) {
+    const std::string numbers = unreadableNumbers(xml);
+    throw ModelError(source + ": invalid URDF: " + errors + (numbers.empty() ? "" : " (not finite numbers: " + numbers + ")"));
+  }
   return convert(*model, source, base_dir, options);
 }
 

@@ -7,10 +7,13 @@
 
 #include "test_support.hpp"
 
+#include <array>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace fbsim::scenario {
 namespace {
@@ -298,6 +301,180 @@ TEST(Require, MessageNamesKeyAndValue) {
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "'controller.gamma' must be positive (got -2.5)");
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Hostile input (issue 13, items 3 and 10; docs/reliability.md, "Parsers").
+
+std::string nested(int levels, const std::string& inner = "") {
+  return std::string(static_cast<std::size_t>(levels), '[') + inner + std::string(static_cast<std::size_t>(levels), ']');
+}
+
+template <class F>
+std::string configError(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected ConfigError, got: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "expected ConfigError";
+  return {};
+}
+
+TEST(ConfigLimits, ValueNested100kLevelsInAFileIsRefusedNamingFileAndLine) {
+  // Used to crash stewart and arm2_delay: the type error's message dumped the value
+  // recursively and overflowed the stack.
+  const TempDir tmp;
+  const fs::path file = tmp.path() / "deep.json";
+  writeFile(file, "{\n  \"t_end\": 1.0,\n  \"gains\": " + nested(100000, "1.0") + "\n}\n");
+  const std::string msg = configError([&] { (void)resolveConfig(defaults(), file, {}); });
+  EXPECT_CONTAINS(msg, file.string());
+  EXPECT_CONTAINS(msg, "line 3");
+  EXPECT_CONTAINS(msg, "nested deeper than 64 levels");
+}
+
+TEST(ConfigLimits, NestingUpToTheLimitIsRead) {
+  const Json j = parseJsonText("{\"anything\": " + nested(kMaxConfigDepth - 1) + "}", "ok.json");
+  EXPECT_EQ(jsonDepth(j), kMaxConfigDepth);
+  EXPECT_EQ(jsonDepth(mergeConfig(defaults(), j, "ok.json")["anything"]), kMaxConfigDepth - 1);
+  EXPECT_NE(configError([] { (void)parseJsonText("{\"anything\": " + nested(kMaxConfigDepth) + "}", "x.json"); }), "");
+  // Brackets inside strings do not count.
+  EXPECT_EQ(parseJsonText("{\"name\": \"" + std::string(1000, '[') + "\\\"\"}", "s.json")["name"].get<std::string>().size(), 1001u);
+}
+
+TEST(ConfigLimits, DeepSettingValueIsRefusedNamingTheSetting) {
+  Json c = defaults();
+  const std::string msg = configError([&] { applySetting(c, "gains=" + nested(100000, "1")); });
+  EXPECT_CONTAINS(msg, "--set gains");
+  EXPECT_CONTAINS(msg, "nested deeper than 64 levels");
+  EXPECT_EQ(c, defaults());
+}
+
+TEST(ConfigLimits, SettingKeyWithTooManyPartsIsRefusedQuickly) {
+  Json c = defaults();
+  std::string key = "controller.inner.eps";
+  for (int i = 0; i < 100000; ++i) key += ".x";
+  const auto start = std::chrono::steady_clock::now();
+  std::string msg = configError([&] { applySetting(c, key + "=1"); });
+  EXPECT_CONTAINS(msg, "--set controller.inner.eps");
+  EXPECT_CONTAINS(msg, "more than 64 components");
+  msg = configError([&] { applySetting(c, std::string(1000000, '.') + "=1"); });
+  EXPECT_CONTAINS(msg, "empty key component");
+  msg = configError([&] { applySetting(c, "controller..law=pid"); });
+  EXPECT_CONTAINS(msg, "empty key component in 'controller..law'");
+  // The key parts used to be split by repeated substr: quadratic in the key's length.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST(ConfigLimits, DeepOverridesBuiltInCodeAreRefused) {
+  // mergeConfig is public: a caller that parsed text itself gets the same protection.
+  Json deep = Json::array();
+  Json* cur = &deep;
+  for (int i = 0; i < 100000; ++i) {
+    cur->push_back(Json::array());
+    cur = &cur->back();
+  }
+  Json overrides = Json::object();
+  overrides["anything"] = std::move(deep);
+  const std::string msg = configError([&] { (void)mergeConfig(defaults(), overrides, "code"); });
+  EXPECT_CONTAINS(msg, "code: arrays/objects nested deeper than 64 levels");
+}
+
+TEST(ConfigLimits, NumberBeyondADoubleNamesFileLineAndNumber) {
+  // nlohmann throws out_of_range (not parse_error) for 1e400: it escaped without the file.
+  const TempDir tmp;
+  const fs::path file = tmp.path() / "huge.json";
+  writeFile(file, "{\n  \"steps\": 5,\n  \"t_end\": 1e400\n}\n");
+  const std::string msg = configError([&] { (void)resolveConfig(defaults(), file, {}); });
+  EXPECT_CONTAINS(msg, file.string());
+  EXPECT_CONTAINS(msg, "line 3");
+  EXPECT_CONTAINS(msg, "1e400 is out of the range of a double");
+}
+
+TEST(ConfigLimits, SettingNumberBeyondADoubleIsRefused) {
+  Json c = defaults();
+  const std::string msg = configError([&] { applySetting(c, "t_end=-1e400"); });
+  EXPECT_CONTAINS(msg, "--set t_end");
+  EXPECT_CONTAINS(msg, "-1e400 is out of the range of a double");
+}
+
+TEST(ConfigLimits, SettingThatIsNotUtf8IsRefused) {
+  // A std::string value is not checked by nlohmann; config.json's dump would throw later.
+  Json c = defaults();
+  const std::string msg = configError([&] { applySetting(c, "name=caf\xe9"); });
+  EXPECT_CONTAINS(msg, "--set name");
+  EXPECT_CONTAINS(msg, "not valid UTF-8");
+  // In a file, nlohmann's parser refuses it; the message names the file.
+  const TempDir tmp;
+  const fs::path file = tmp.path() / "latin1.json";
+  writeFile(file, "{\"name\": \"caf\xe9\"}");
+  EXPECT_CONTAINS(configError([&] { (void)loadJsonFile(file); }), file.string());
+}
+
+TEST(ConfigLimits, FolderGivenAsConfigFileIsNamed) {
+  const TempDir tmp;
+  const std::string msg = configError([&] { (void)loadJsonFile(tmp.path()); });
+  EXPECT_CONTAINS(msg, tmp.path().string());
+  EXPECT_CONTAINS(msg, "is a folder, not a config file");
+}
+
+TEST(ConfigLimits, FileLargerThanTheLimitIsRefusedBeforeReading) {
+  const TempDir tmp;
+  const fs::path file = tmp.path() / "big.json";
+  writeFile(file, "{}");
+  fs::resize_file(file, kMaxConfigFileBytes + 1);  // sparse: nothing is written
+  const std::string msg = configError([&] { (void)loadJsonFile(file); });
+  EXPECT_CONTAINS(msg, file.string());
+  EXPECT_CONTAINS(msg, "more than the limit of 16777216 bytes");
+}
+
+TEST(ConfigMessages, ArrayHoldingAStringNamesTheElement) {
+  // Was "'gains' must be an array" for an array that is one.
+  std::string msg = mergeError(Json::parse(R"({"gains": [1.0, "a"]})"));
+  EXPECT_CONTAINS(msg, "user.json");
+  EXPECT_CONTAINS(msg, "'gains' must be an array of numbers: 'gains[1]' is a string (\"a\")");
+  msg = mergeError(Json::parse(R"({"counts": [1, 2.5]})"));
+  EXPECT_CONTAINS(msg, "'counts' must be an array of integers: 'counts[1]' is a number (2.5)");
+  msg = mergeError(Json::parse(R"({"gains": 1.0})"));
+  EXPECT_CONTAINS(msg, "'gains' must be an array of numbers (got 1.0)");
+  const Json matrix = Json::parse(R"({"m": [[1.0, 2.0]]})");
+  try {
+    (void)mergeConfig(matrix, Json::parse(R"({"m": [[1.0], [2.0, true]]})"), "m.json");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_CONTAINS(e.what(), "'m' must be an array of arrays of numbers: 'm[1][1]' is true or false (true)");
+  }
+}
+
+TEST(ConfigMessages, LongValuesAreCutInMessages) {
+  const std::string msg = mergeError(Json::parse(R"({"t_end": ")" + std::string(100000, 'x') + R"("})"));
+  EXPECT_CONTAINS(msg, "'t_end' must be a number");
+  EXPECT_LT(msg.size(), 300u);
+}
+
+// A config struct that also converts to JSON (as every scenario's does), with fixed-size
+// arrays: nlohmann says only "array index 2 is out of range" for a short one.
+struct Fixed {
+  std::array<double, 3> q0{0.0, 0.0, 0.0};
+  std::vector<double> gains{1.0, 2.0};
+};
+void to_json(Json& j, const Fixed& f) { j = Json{{"plant", {{"q0", f.q0}}}, {"gains", f.gains}}; }
+void from_json(const Json& j, Fixed& f) {
+  j.at("plant").at("q0").get_to(f.q0);
+  j.at("gains").get_to(f.gains);
+}
+
+TEST(ConfigMessages, ShortFixedArrayNamesTheKey) {
+  const Json d = Json(Fixed{});
+  // The free-length array differs too: only the key that breaks the conversion is named.
+  const Json resolved = mergeConfig(d, Json::parse(R"({"plant": {"q0": [1.0, 2.0]}, "gains": [5.0]})"), "user.json");
+  const std::string msg = configError([&] { (void)configFromJson<Fixed>(resolved, "config"); });
+  EXPECT_CONTAINS(msg, "config: 'plant.q0' has 2 entries, the defaults have 3");
+  EXPECT_CONTAINS(msg, "array index 2 is out of range");
+  EXPECT_EQ(configFromJson<Fixed>(mergeConfig(d, Json::parse(R"({"gains": [5.0]})"), "u"), "config").gains.size(), 1u);
 }
 
 // configFromJson turns nlohmann's errors into ConfigError naming where.

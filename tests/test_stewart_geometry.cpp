@@ -1,12 +1,16 @@
 // Stewart geometry loader, presets, rotation convention and angular-velocity map.
 #include "control/stewart_geometry.hpp"
+#include "control/stewart_kinematics.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <random>
 #include <string>
@@ -266,4 +270,151 @@ TEST(StewartGeometry, PlatformJointsAtHomeAreLiftedByNeutralHeight) {
   q << 0.3, -0.2, 0.5, 0, 0, 0;
   const fc::StewartPoints moved = fc::stewartPlatformJointsWorld(g, q);
   for (int i = 0; i < 6; ++i) EXPECT_LT((moved.col(i) - p_WT.col(i) - q.head<3>()).norm(), 1e-15);
+}
+
+// ---------------------------------------------------------------------------------------
+// Hostile input (issue 13, items 8 and 10; docs/reliability.md, "Parsers").
+
+namespace {
+
+using TempFolder = fbsim::testing::TempDir;
+
+std::string write(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream(file, std::ios::binary) << text;
+  return file.string();
+}
+
+// The message of the StewartGeometryError that loading `path` throws.
+std::string loadError(const std::string& path) {
+  try {
+    (void)fc::loadStewartGeometry(path);
+  } catch (const fc::StewartGeometryError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected StewartGeometryError, got: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "accepted " << path;
+  return {};
+}
+
+std::string rejection(const json& j) {
+  try {
+    (void)fc::stewartGeometryFromJson(j, "inline.json");
+  } catch (const fc::StewartGeometryError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return {};
+}
+
+#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
+
+}  // namespace
+
+TEST(StewartGeometryDegenerate, SixCoincidentBaseJointsAreRefused) {
+  // Was accepted (cond J_L = 4.5e17): all legs start at one point, the platform turns about it.
+  json j = mathworksJson();
+  j["base_joints_W"] = {{"radius", 3.0}, {"angles_deg", {10, 10, 10, 10, 10, 10}}};
+  const std::string msg = rejection(j);
+  EXPECT_CONTAINS(msg, "inline.json");
+  EXPECT_CONTAINS(msg, "field 'base_joints_W'");
+  EXPECT_CONTAINS(msg, "all six joints are at one point");
+}
+
+TEST(StewartGeometryDegenerate, JointsOnTwoPointsOrOneLineAreRefused) {
+  json j = mathworksJson();
+  j["base_joints_W"] = {{"radius", 3.0}, {"angles_deg", {0, 0, 0, 120, 120, 120}}};
+  std::string msg = rejection(j);
+  EXPECT_CONTAINS(msg, "field 'base_joints_W'");
+  EXPECT_CONTAINS(msg, "only 2 distinct points");
+  j = mathworksJson();
+  j["platform_joints_P"] = json::array({{-1, 0, 0}, {-0.6, 0, 0}, {-0.2, 0, 0}, {0.2, 0, 0}, {0.6, 0, 0}, {1, 0, 0}});
+  msg = rejection(j);
+  EXPECT_CONTAINS(msg, "field 'platform_joints_P'");
+  EXPECT_CONTAINS(msg, "on one line");
+}
+
+TEST(StewartGeometryDegenerate, TheSameLegTwiceIsRefused) {
+  json j = mathworksJson();
+  // Leg 2 = leg 1: same base angle, same platform angle.
+  j["base_joints_W"]["angles_deg"][1] = j["base_joints_W"]["angles_deg"][0];
+  j["platform_joints_P"]["angles_deg"][1] = j["platform_joints_P"]["angles_deg"][0];
+  const std::string msg = rejection(j);
+  EXPECT_CONTAINS(msg, "legs 1 and 2 join the same base and platform points");
+}
+
+TEST(StewartGeometryDegenerate, SingularHomePoseIsRefusedByTheConditionNumber) {
+  // Platform joints straight above the base joints: six vertical legs, the platform can
+  // slide sideways at no change in leg length (J_L's X and Y columns are zero). Joints
+  // are distinct and spread, so only the condition-number check can see it.
+  json j = mathworksJson();
+  j["platform_joints_P"] = j["base_joints_W"];
+  j["neutral_height"] = 3.0;
+  j["leg_length_limits"] = {{"min", 2.5}, {"max", 4.7}};
+  const std::string msg = rejection(j);
+  EXPECT_CONTAINS(msg, "inline.json");
+  EXPECT_CONTAINS(msg, "nearly) singular at the home pose");
+  EXPECT_CONTAINS(msg, "above the limit 1000000");
+}
+
+TEST(StewartGeometryDegenerate, ConditionLimitLeavesRoomForRealDesigns) {
+  for (const char* name : {"mathworks", "lebret36"}) {
+    const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
+    EXPECT_LT(fc::stewartConditionNumber(fc::stewartLegJacobian(g, fc::StewartVector6::Zero())), 2.0) << name;
+  }
+  // The mathworks platform scaled down 100 times (a 1 cm platform): accepted.
+  json j = mathworksJson();
+  j["base_joints_W"]["radius"] = 0.03;
+  j["platform_joints_P"]["radius"] = 0.01;
+  j["neutral_height"] = 0.02;
+  j["leg_length_limits"] = {{"min", 0.01}, {"max", 0.05}};
+  EXPECT_NO_THROW((void)fc::stewartGeometryFromJson(j, "small.json"));
+}
+
+TEST(StewartGeometryFiles, FolderGivenAsGeometryIsNamed) {
+  // Was "basic_filebuf::underflow error reading the file: Is a directory".
+  const TempFolder tmp;
+  const std::string msg = loadError(tmp.path().string());
+  EXPECT_CONTAINS(msg, tmp.path().string());
+  EXPECT_CONTAINS(msg, "is a folder, not a geometry file");
+}
+
+TEST(StewartGeometryFiles, NumberBeyondADoubleNamesTheFile) {
+  const TempFolder tmp;
+  std::string text = mathworksJson().dump(1);
+  const auto at = text.find("\"neutral_height\": 2.0");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 21, "\"neutral_height\": 1e400");
+  const std::string path = write(tmp.path() / "huge.json", text);
+  const std::string msg = loadError(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "out of the range of a double");
+  EXPECT_CONTAINS(msg, "1e400");
+}
+
+TEST(StewartGeometryFiles, DeepNestingIsRefusedNamingFileAndLine) {
+  const TempFolder tmp;
+  const std::string path =
+      write(tmp.path() / "deep.json", "{\n\"name\": " + std::string(100000, '[') + std::string(100000, ']') + "}");
+  const std::string msg = loadError(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "line 2");
+  EXPECT_CONTAINS(msg, "nested deeper than 16 levels");
+}
+
+TEST(StewartGeometryFiles, FileLargerThanTheLimitIsRefused) {
+  const TempFolder tmp;
+  const std::string path = write(tmp.path() / "big.json", "{}");
+  std::filesystem::resize_file(path, fc::kStewartMaxFileBytes + 1);
+  const std::string msg = loadError(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "more than the limit of 1048576 bytes");
+}
+
+TEST(StewartGeometryFiles, FromTextEqualsFromFile) {
+  const std::string path = fc::stewartPresetPath(kAssets, "lebret36");
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(fc::stewartGeometryFromText(text, "text").p_WB, fc::loadStewartGeometry(path).p_WB);
 }

@@ -446,6 +446,151 @@ TEST(UrdfModelErrors, UnknownLinkAndJointNames) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Hostile input (issue 13, item 8; docs/reliability.md, "Parsers"): values that are not
+// finite numbers, absurd sizes and nesting. urdfdom logs a value it cannot read (nan, inf,
+// 1e400) as an error and still returns the model with that link cut short; the loader
+// refuses the model with urdfdom's message, which names the link or joint and the value.
+
+TEST(UrdfModelHostile, NanMassNamesTheLinkAndTheValue) {
+  // Was "mass must be positive and finite (got 0 kg)": urdfdom had dropped the value.
+  const std::string msg = parseError(armWithLink(R"(
+  <link name="arm">
+    <inertial><mass value="nan"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/></inertial>
+  </link>)"),
+                                     "nan_mass.urdf");
+  EXPECT_CONTAINS(msg, "nan_mass.urdf");
+  EXPECT_CONTAINS(msg, "mass [nan] is not a float");
+  EXPECT_CONTAINS(msg, "Link [arm]");
+  EXPECT_EQ(msg.find("got 0 kg"), std::string::npos) << msg;
+}
+
+TEST(UrdfModelHostile, NanBoxSizeIsRefused) {
+  // Was accepted: urdfdom dropped the visual, the link came out without it.
+  const std::string msg = parseError(armWithLink(R"(
+  <link name="arm">
+    <inertial><mass value="1.5"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/></inertial>
+    <visual><geometry><box size="0.1 nan 0.1"/></geometry></visual>
+  </link>)"),
+                                     "nan_box.urdf");
+  EXPECT_CONTAINS(msg, "nan_box.urdf");
+  EXPECT_CONTAINS(msg, "[nan]");
+  EXPECT_CONTAINS(msg, "visual element for Link [arm]");
+}
+
+TEST(UrdfModelHostile, NonFiniteTextAnywhereIsRefusedNamingTheElement) {
+  // One value at a time, in each kind of attribute the loader reads; inf and 1e400 as nan.
+  struct Case {
+    std::string link, joint;  // replacements for the arm link and the shoulder joint
+    const char* named;        // what the message must name
+  };
+  const std::string inertia = R"(<inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/>)";
+  auto link = [&](const std::string& inside) { return "<link name=\"arm\"><inertial><mass value=\"1\"/>" + inertia + "</inertial>" + inside + "</link>"; };
+  auto joint = [](const std::string& inside) {
+    return "<joint name=\"shoulder\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/>" + inside + "</joint>";
+  };
+  const std::string limit = R"(<limit lower="-2" upper="2" effort="10" velocity="3"/>)";
+  for (const char* bad : {"nan", "inf", "-inf", "1e400"}) {
+    const std::string b = bad;
+    const Case cases[] = {
+        {"<link name=\"arm\"><inertial><mass value=\"1\"/><inertia ixx=\"" + b + "\" ixy=\"0\" ixz=\"0\" iyy=\"0.03\" iyz=\"0\" izz=\"0.001\"/></inertial></link>", kGoodShoulder, "Link [arm]"},
+        {"<link name=\"arm\"><inertial><origin xyz=\"0 " + b + " 0\"/><mass value=\"1\"/>" + inertia + "</inertial></link>", kGoodShoulder, "Link [arm]"},
+        {link("<visual><origin rpy=\"" + b + " 0 0\"/><geometry><sphere radius=\"0.1\"/></geometry></visual>"), kGoodShoulder, "Link [arm]"},
+        {link("<collision><geometry><cylinder radius=\"" + b + "\" length=\"1\"/></geometry></collision>"), kGoodShoulder, "Link [arm]"},
+        {link("<visual><geometry><mesh filename=\"a.stl\" scale=\"1 " + b + " 1\"/></geometry></visual>"), kGoodShoulder, "Link [arm]"},
+        {kGoodArmLink, joint("<origin xyz=\"" + b + " 0 0\"/><axis xyz=\"0 1 0\"/>" + limit), "joint [shoulder]"},
+        {kGoodArmLink, joint("<axis xyz=\"0 " + b + " 0\"/>" + limit), "joint [shoulder]"},
+        {kGoodArmLink, joint("<axis xyz=\"0 1 0\"/><limit lower=\"-2\" upper=\"" + b + "\" effort=\"10\" velocity=\"3\"/>"), "joint [shoulder]"},
+        {kGoodArmLink, joint("<axis xyz=\"0 1 0\"/>" + limit + "<dynamics damping=\"" + b + "\"/>"), "joint [shoulder]"},
+    };
+    for (const auto& c : cases) {
+      SCOPED_TRACE(c.link + c.joint);
+      const std::string msg = parseError(arm(c.link, c.joint), "bad_value.urdf");
+      EXPECT_CONTAINS(msg, "bad_value.urdf");
+      EXPECT_CONTAINS(msg, b);  // urdfdom quotes the text: "[nan]" or "(nan)"
+      EXPECT_CONTAINS(msg, c.named);
+    }
+  }
+}
+
+TEST(UrdfModelHostile, FiniteValuesThatOverflowAreRefused) {
+  // Readable numbers whose use overflows: an axis of length 1.4e308 * sqrt 2, an inertia
+  // whose eigen-decomposition overflows.
+  std::string msg = parseError(armWithShoulder(R"(
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="1e308 1e308 0"/><limit lower="-2" upper="2" effort="10" velocity="3"/></joint>)"),
+                               "long_axis.urdf");
+  EXPECT_CONTAINS(msg, "joint 'shoulder'");
+  EXPECT_CONTAINS(msg, "axis");
+  msg = parseError(armWithLink(R"(
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="1e308" ixy="1e308" ixz="1e308" iyy="1e308" iyz="1e308" izz="1e308"/></inertial>
+  </link>)"),
+                   "huge_inertia.urdf");
+  EXPECT_CONTAINS(msg, "link 'arm'");
+  EXPECT_CONTAINS(msg, "inertia");
+}
+
+TEST(UrdfModelHostile, LimitsOutOfOrderOrNegativeAreRefused) {
+  std::string msg = parseError(armWithShoulder(R"(
+  <joint name="shoulder" type="prismatic"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="0.5" upper="-0.5" effort="10" velocity="3"/></joint>)"),
+                               "limits.urdf");
+  EXPECT_CONTAINS(msg, "limits.urdf: joint 'shoulder'");
+  EXPECT_CONTAINS(msg, "lower 0.5 is above upper -0.5");
+  msg = parseError(armWithShoulder(R"(
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="-10" velocity="3"/></joint>)"),
+                   "effort.urdf");
+  EXPECT_CONTAINS(msg, "joint 'shoulder'");
+  EXPECT_CONTAINS(msg, "effort -10");
+}
+
+TEST(UrdfModelHostile, ZeroMeshScaleIsRefused) {
+  const std::string msg = parseError(armWithLink(R"(
+  <link name="arm">
+    <inertial><mass value="1.5"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/></inertial>
+    <visual><geometry><mesh filename="a.stl" scale="1 0 1"/></geometry></visual>
+  </link>)"),
+                                     "scale.urdf", ".", UrdfParseOptions{true, false});
+  EXPECT_CONTAINS(msg, "link 'arm' visual 0");
+  EXPECT_CONTAINS(msg, "mesh scale must be finite and non-zero (got (1 0 1))");
+}
+
+TEST(UrdfModelHostile, ElementsNested100kDeepAreRefusedWithoutCrash) {
+  // TinyXML parses and frees elements recursively: this overflowed the stack.
+  std::string xml = "<robot name=\"deep\"><link name=\"base\">";
+  for (int i = 0; i < 100000; ++i) xml += "<a>";
+  for (int i = 0; i < 100000; ++i) xml += "</a>";
+  xml += "</link></robot>";
+  const std::string msg = parseError(xml, "deep.urdf");
+  EXPECT_CONTAINS(msg, "deep.urdf");
+  EXPECT_CONTAINS(msg, "nested deeper than 64 levels");
+  // Not counted: comments, CDATA, declarations, quoted '>' and self-closing elements.
+  EXPECT_EQ(xmlNestingDepth("<?xml version=\"1.0\"?><!-- <a><a> --><r x='>' y=\"<b>\"><![CDATA[<c><c>]]><d/><e></e></r>", 100), 2);
+}
+
+TEST(UrdfModelHostile, FolderAndHugeFileAreRefusedNamingThem) {
+  const TempDir tmp;
+  try {
+    (void)parseUrdfFile(tmp.path());
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_CONTAINS(e.what(), tmp.path().string());
+    EXPECT_CONTAINS(e.what(), "is a folder, not a URDF file");
+  }
+  const fs::path big = tmp.path() / "big.urdf";
+  writeFile(big, "<robot/>");
+  fs::resize_file(big, kMaxUrdfBytes + 1);  // sparse
+  try {
+    (void)parseUrdfFile(big);
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_CONTAINS(e.what(), big.string());
+    EXPECT_CONTAINS(e.what(), "more than the limit of 16777216 bytes");
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Fixed and floating base.
 
 TEST(UrdfModelBase, FixedBaseRootMayHaveNoInertial) {
