@@ -14,6 +14,7 @@
 #include <initializer_list>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <system_error>
@@ -375,15 +376,32 @@ std::vector<std::string> UrdfModel::movableJointNames() const {
   return names;
 }
 
-int xmlNestingDepth(std::string_view text, int limit) {
-  // Follows how TinyXML (urdfdom's parser) splits the text into nodes: "<!--" to "-->",
-  // "<![CDATA[" to "]]>", any other "<!" or "<?" to the next '>', "</" closes, "<name ...>"
-  // opens unless it ends in "/>"; quoted attribute values may hold '>' and '<'.
-  int depth = 0, deepest = 0;
+namespace {
+
+// One tag of an XML text, as TinyXML (urdfdom's parser) splits the text into nodes:
+// "<!--" to "-->", "<![CDATA[" to "]]>", any other "<!" or "<?" to the next '>' (no tag),
+// "</name>" an end tag, "<name ...>" a start tag, "<name .../>" an empty element; quoted
+// attribute values may hold '>' and '<'.
+struct XmlTag {
+  int depth = 0;                 ///< 1 for the top-level element
+  std::string_view name;
+  std::string_view attributes;   ///< the text between the name and '>' (start tags)
+  bool end = false;              ///< "</name>"
+  bool empty = false;            ///< "<name/>"
+};
+
+// Calls on_tag(const XmlTag&) for every tag in order; stops when it returns false.
+template <class F>
+void scanXml(std::string_view text, F&& on_tag) {
+  int depth = 0;
   const std::size_t n = text.size();
   auto skipPast = [&](std::size_t from, std::string_view end) {
     const auto at = text.find(end, from);
     return at == std::string_view::npos ? n : at + end.size();
+  };
+  auto nameEnd = [&](std::size_t from) {
+    while (from < n && !std::isspace(static_cast<unsigned char>(text[from])) && text[from] != '/' && text[from] != '>') ++from;
+    return from;
   };
   std::size_t i = 0;
   while (i < n) {
@@ -399,13 +417,19 @@ int xmlNestingDepth(std::string_view text, int limit) {
     } else if (rest.substr(0, 2) == "<!" || rest.substr(0, 2) == "<?") {
       i = skipPast(i + 2, ">");
     } else if (rest.substr(0, 2) == "</") {
+      XmlTag tag;
+      tag.depth = depth;
+      tag.name = text.substr(i + 2, nameEnd(i + 2) - (i + 2));
+      tag.end = true;
       if (depth > 0) --depth;
+      if (!on_tag(tag)) return;
       i = skipPast(i + 2, ">");
     } else {
-      // An element's start tag: to its '>' outside quotes.
-      std::size_t k = i + 1;
+      // A start tag: to its '>' outside quotes.
+      const std::size_t name_end = nameEnd(i + 1);
+      std::size_t k = name_end;
       char quote = 0;
-      bool closed = false, self_closing = false;
+      bool closed = false;
       for (; k < n; ++k) {
         const char c = text[k];
         if (quote != 0) {
@@ -414,18 +438,123 @@ int xmlNestingDepth(std::string_view text, int limit) {
           quote = c;
         } else if (c == '>') {
           closed = true;
-          self_closing = text[k - 1] == '/';
           break;
         }
       }
-      if (!self_closing) {
-        ++depth;
-        deepest = std::max(deepest, depth);
-        if (deepest > limit) return deepest;
-      }
+      XmlTag tag;
+      tag.depth = depth + 1;
+      tag.name = text.substr(i + 1, name_end - (i + 1));
+      tag.empty = closed && text[k - 1] == '/';
+      tag.attributes = text.substr(name_end, (closed ? k : n) - name_end);
+      if (!tag.empty) ++depth;
+      if (!on_tag(tag)) return;
       i = closed ? k + 1 : n;
     }
   }
+}
+
+// The value of attribute `name` in a start tag's attribute text ("" when absent).
+std::string_view attributeValue(std::string_view attributes, std::string_view name) {
+  std::size_t i = 0;
+  const std::size_t n = attributes.size();
+  while (i < n) {
+    while (i < n && (std::isspace(static_cast<unsigned char>(attributes[i])) || attributes[i] == '/')) ++i;
+    const std::size_t key_begin = i;
+    while (i < n && attributes[i] != '=' && !std::isspace(static_cast<unsigned char>(attributes[i]))) ++i;
+    const std::string_view key = attributes.substr(key_begin, i - key_begin);
+    while (i < n && std::isspace(static_cast<unsigned char>(attributes[i]))) ++i;
+    if (i >= n || attributes[i] != '=') return {};
+    ++i;
+    while (i < n && std::isspace(static_cast<unsigned char>(attributes[i]))) ++i;
+    if (i >= n) return {};
+    std::string_view value;
+    if (attributes[i] == '"' || attributes[i] == '\'') {
+      const auto close = attributes.find(attributes[i], i + 1);
+      if (close == std::string_view::npos) return {};
+      value = attributes.substr(i + 1, close - i - 1);
+      i = close + 1;
+    } else {
+      const std::size_t v = i;
+      while (i < n && !std::isspace(static_cast<unsigned char>(attributes[i]))) ++i;
+      value = attributes.substr(v, i - v);
+    }
+    if (key == name) return value;
+  }
+  return {};
+}
+
+// urdfdom links a child link to its parent by shared_ptr when it builds the tree; if the
+// joints form a loop and urdfdom then refuses the model (no root link), it drops the model
+// with the loop inside: a leak that no caller can reach. So a loop is found here, in the
+// text, before urdfdom sees it: the first <parent link> and <child link> of every <joint>
+// directly inside the first <robot>. Returns a message naming a link on the loop, or "".
+std::string findJointLoop(std::string_view xml) {
+  std::map<std::string, std::vector<std::string>, std::less<>> children;  // parent -> children
+  std::set<std::string, std::less<>> joint_names;
+  bool in_robot = false, robot_seen = false, duplicate = false;
+  std::string joint_name, parent, child;
+  bool in_joint = false;
+  scanXml(xml, [&](const XmlTag& tag) {
+    if (tag.depth == 1) {
+      if (!tag.end && tag.name == "robot" && !robot_seen) {
+        robot_seen = true;
+        in_robot = !tag.empty;
+      } else if (tag.end && in_robot) {
+        in_robot = false;
+        return false;  // the first robot is done
+      }
+    } else if (in_robot && tag.depth == 2 && tag.name == "joint") {
+      if (!tag.end) {
+        joint_name = std::string(attributeValue(tag.attributes, "name"));
+        parent.clear();
+        child.clear();
+        in_joint = !tag.empty;
+        duplicate = duplicate || !joint_names.insert(joint_name).second;
+      }
+      if (tag.end || tag.empty) {
+        in_joint = false;
+        if (!parent.empty() && !child.empty()) children[parent].push_back(child);
+      }
+    } else if (in_joint && tag.depth == 3 && !tag.end) {
+      if (tag.name == "parent" && parent.empty()) parent = std::string(attributeValue(tag.attributes, "link"));
+      if (tag.name == "child" && child.empty()) child = std::string(attributeValue(tag.attributes, "link"));
+    }
+    return true;
+  });
+  if (duplicate) return {};  // urdfdom refuses a repeated joint name before it links anything
+  // Depth-first search for a cycle, iteratively (0 = new, 1 = on the path, 2 = done).
+  std::map<std::string_view, int> state;
+  for (const auto& [start, unused] : children) {
+    if (state[start] != 0) continue;
+    std::vector<std::pair<std::string_view, std::size_t>> path{{start, 0}};
+    state[start] = 1;
+    while (!path.empty()) {
+      auto& [node, next] = path.back();
+      const auto it = children.find(node);
+      if (it == children.end() || next >= it->second.size()) {
+        state[node] = 2;
+        path.pop_back();
+        continue;
+      }
+      const std::string_view c = it->second[next++];
+      if (state[c] == 1) return std::string(c);
+      if (state[c] == 0) {
+        state[c] = 1;
+        path.emplace_back(c, 0);
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+int xmlNestingDepth(std::string_view text, int limit) {
+  int deepest = 0;
+  scanXml(text, [&](const XmlTag& tag) {
+    if (!tag.end) deepest = std::max(deepest, tag.depth);
+    return deepest <= limit;
+  });
   return deepest;
 }
 
@@ -439,6 +568,10 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
   if (const int depth = xmlNestingDepth(xml, kMaxUrdfXmlDepth); depth > kMaxUrdfXmlDepth) {
     throw ModelError(source + ": invalid URDF: XML elements nested deeper than " + std::to_string(kMaxUrdfXmlDepth) +
                      " levels (a URDF needs about 5)");
+  }
+  if (const std::string link = findJointLoop(xml); !link.empty()) {
+    throw ModelError(source + ": the joints form a loop through link '" + link +
+                     "' (a link is its own ancestor; a URDF must be a tree)");
   }
   urdf::ModelInterfaceSharedPtr model;
   std::string log, errors;

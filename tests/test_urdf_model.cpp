@@ -569,6 +569,28 @@ TEST(UrdfModelHostile, ElementsNested100kDeepAreRefusedWithoutCrash) {
   EXPECT_EQ(xmlNestingDepth("<?xml version=\"1.0\"?><!-- <a><a> --><r x='>' y=\"<b>\"><![CDATA[<c><c>]]><d/><e></e></r>", 100), 2);
 }
 
+TEST(UrdfModelHostile, JointLoopWithoutARootIsRefusedBeforeUrdfdomLeaksIt) {
+  // base -> arm -> base: every link has a parent, urdfdom finds no root and drops the model
+  // with the shared_ptr loop inside (found by fuzz_urdf under LeakSanitizer; the input is
+  // fuzz/regressions/urdf/leak_joint_loop_without_root.urdf). Refused before urdfdom runs.
+  const std::string msg = parseError(armWithShoulder(std::string(kGoodShoulder) + R"(
+  <joint name="back" type="fixed"><parent link="arm"/><child link="base"/></joint>)"),
+                                     "no_root_loop.urdf");
+  EXPECT_CONTAINS(msg, "no_root_loop.urdf");
+  EXPECT_CONTAINS(msg, "the joints form a loop through link");
+  // A joint that is its own link's parent, too.
+  EXPECT_CONTAINS(parseError(armWithShoulder(std::string(kGoodShoulder) + R"(
+  <joint name="self" type="fixed"><parent link="camera"/><child link="camera"/></joint>)"),
+                             "self.urdf"),
+                  "loop through link 'camera'");
+  // Joints in comments, or not directly in <robot>, are not joints.
+  EXPECT_NO_THROW((void)parseUrdfString(arm(std::string(kGoodArmLink) + R"(
+  <!-- <joint name="back" type="fixed"><parent link="arm"/><child link="base"/></joint> -->
+  <transmission name="t"><joint name="shoulder"><parent link="arm"/><child link="base"/></joint></transmission>)",
+                                            kGoodShoulder),
+                                        "comment.urdf", "."));
+}
+
 TEST(UrdfModelHostile, FolderAndHugeFileAreRefusedNamingThem) {
   const TempDir tmp;
   try {
