@@ -16,7 +16,6 @@
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
-#include <unordered_map>
 #include <utility>
 
 namespace fbsim::engine {
@@ -99,38 +98,34 @@ void computeNormals(TriangleMesh& mesh) {
     }
     face[3 * t] = face[3 * t + 1] = face[3 * t + 2] = c;
   }
-  // Group by the exact bit pattern of the position (+0 and -0 alike).
-  struct KeyHash {
-    std::size_t operator()(const std::array<std::uint32_t, 3>& k) const {
-      std::uint64_t h = 1469598103934665603ULL;
-      for (const auto v : k) h = (h ^ v) * 1099511628211ULL;
-      return static_cast<std::size_t>(h);
+  // Group by the exact bit pattern of the position (+0 and -0 alike): sort the vertices
+  // by it, a group is a run of equal keys.
+  std::vector<std::array<std::uint32_t, 3>> keys(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      const float x = mesh.positions[3 * v + c] + 0.0F;  // -0 -> +0
+      std::memcpy(&keys[v][c], &x, sizeof x);
     }
-  };
-  auto key = [&](std::size_t v) {
-    std::array<std::uint32_t, 3> k{};
-    for (int c = 0; c < 3; ++c) {
-      const float x = mesh.positions[3 * v + static_cast<std::size_t>(c)] + 0.0F;  // -0 -> +0
-      std::memcpy(&k[static_cast<std::size_t>(c)], &x, sizeof x);
-    }
-    return k;
-  };
-  std::unordered_map<std::array<std::uint32_t, 3>, std::vector<std::uint32_t>, KeyHash> groups;
-  groups.reserve(n);
-  for (std::size_t v = 0; v < n; ++v) groups[key(v)].push_back(static_cast<std::uint32_t>(v));
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t v = 0; v < n; ++v) order[v] = static_cast<std::uint32_t>(v);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
   mesh.normals.assign(3 * n, 0.0F);
-  for (const auto& [k, members] : groups) {
-    const bool smooth = members.size() <= kMaxSmoothingGroup;
-    for (const auto v : members) {
+  for (std::size_t begin = 0, end = 0; begin < n; begin = end) {
+    end = begin + 1;
+    while (end < n && keys[order[end]] == keys[order[begin]]) ++end;
+    const bool smooth = end - begin <= kMaxSmoothingGroup;
+    for (std::size_t a = begin; a < end; ++a) {
+      const std::uint32_t v = order[a];
       const auto& own = face[v];
       std::array<float, 3> sum{0.0F, 0.0F, 0.0F};
       if (smooth) {
-        for (const auto w : members) {
-          const auto& other = face[w];
+        const bool own_degenerate = own[0] == 0.0F && own[1] == 0.0F && own[2] == 0.0F;
+        for (std::size_t b = begin; b < end; ++b) {
+          const auto& other = face[order[b]];
           const float dot = own[0] * other[0] + own[1] * other[1] + own[2] * other[2];
-          const bool own_degenerate = own[0] == 0.0F && own[1] == 0.0F && own[2] == 0.0F;
           if (own_degenerate || dot >= cos_limit) {
-            for (int c = 0; c < 3; ++c) sum[static_cast<std::size_t>(c)] += other[static_cast<std::size_t>(c)];
+            for (std::size_t c = 0; c < 3; ++c) sum[c] += other[c];
           }
         }
       } else {
@@ -139,7 +134,7 @@ void computeNormals(TriangleMesh& mesh) {
       const float len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
       float* out = &mesh.normals[3 * v];
       if (len > 0.0F && std::isfinite(len)) {
-        for (int c = 0; c < 3; ++c) out[c] = sum[static_cast<std::size_t>(c)] / len;
+        for (std::size_t c = 0; c < 3; ++c) out[c] = sum[c] / len;
       } else {
         out[0] = 0.0F, out[1] = 0.0F, out[2] = 1.0F;  // no normal anywhere: point it up
       }
