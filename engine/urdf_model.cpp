@@ -547,6 +547,42 @@ std::string findJointLoop(std::string_view xml) {
   return {};
 }
 
+// Byte offset of the first byte that is not part of valid UTF-8 (RFC 3629: no overlong
+// forms, no surrogates, at most U+10FFFF) or is NUL; npos when the text is clean.
+std::size_t firstBadByte(std::string_view text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = p[i];
+    if (c == 0) return i;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n) return i;
+    if (p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k)
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    i += len;
+  }
+  return std::string_view::npos;
+}
+
 }  // namespace
 
 int xmlNestingDepth(std::string_view text, int limit) {
@@ -563,6 +599,14 @@ UrdfModel parseUrdfString(const std::string& xml, const std::string& source, con
   if (xml.size() > kMaxUrdfBytes) {
     throw ModelError(source + ": URDF is " + std::to_string(xml.size()) + " bytes, more than the limit of " +
                      std::to_string(kMaxUrdfBytes) + " bytes");
+  }
+  // TinyXML steps over a multi-byte UTF-8 character by the length its first byte announces,
+  // past the end of the text when the character is cut off there (a heap read overflow,
+  // found by fuzz_urdf); a NUL byte would hide the rest of the text from it.
+  if (const std::size_t bad = firstBadByte(xml); bad != std::string_view::npos) {
+    throw ModelError(source + ": invalid URDF: " +
+                     (xml[bad] == '\0' ? std::string("a NUL byte") : std::string("text that is not valid UTF-8")) +
+                     " at byte " + std::to_string(bad) + " (a URDF must be UTF-8 text)");
   }
   // TinyXML parses and frees elements recursively: 100k nested elements overflow the stack.
   if (const int depth = xmlNestingDepth(xml, kMaxUrdfXmlDepth); depth > kMaxUrdfXmlDepth) {

@@ -591,6 +591,20 @@ TEST(UrdfModelHostile, JointLoopWithoutARootIsRefusedBeforeUrdfdomLeaksIt) {
                                         "comment.urdf", "."));
 }
 
+TEST(UrdfModelHostile, TextThatIsNotUtf8OrHoldsNulIsRefusedBeforeTinyXml) {
+  // A multi-byte character cut off at the end of the text made TinyXML read past the end
+  // (heap-buffer-overflow under ASan, found by fuzz_urdf; the input is
+  // fuzz/regressions/urdf/heap_overflow_cut_utf8_at_end.urdf).
+  std::string msg = parseError("<robot name=\"r\"><link name=\"base\"><visual><origin rpy=\"1.\xdc\xdc\xdcr\xdcm\xdc", "cut.urdf");
+  EXPECT_CONTAINS(msg, "cut.urdf: invalid URDF: text that is not valid UTF-8 at byte");
+  msg = parseError(std::string("<robot name=\"r\"><link name=\"base\"/>\0</robot>", 44), "nul.urdf");
+  EXPECT_CONTAINS(msg, "nul.urdf: invalid URDF: a NUL byte at byte 35");
+  // Latin-1 is not UTF-8; UTF-8 (here in a comment and a name) is read.
+  EXPECT_CONTAINS(parseError(armWithLink(std::string(kGoodArmLink) + "<!-- caf\xe9 -->"), "latin1.urdf"), "not valid UTF-8");
+  EXPECT_NO_THROW((void)parseUrdfString(arm(std::string(kGoodArmLink) + "<!-- caf\xc3\xa9, \xe2\x82\xac, \xf0\x9f\xa4\x96 -->", kGoodShoulder),
+                                        "utf8.urdf", "."));
+}
+
 TEST(UrdfModelHostile, FolderAndHugeFileAreRefusedNamingThem) {
   const TempDir tmp;
   try {
