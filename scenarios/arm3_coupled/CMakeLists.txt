@@ -89,3 +89,9 @@ add_test(NAME arm3_coupled_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smok
   -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=8
   -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
 set_tests_properties(arm3_coupled_determinism PROPERTIES FIXTURES_REQUIRED arm3_coupled_determinism)
+
+# --t-end from the command line is checked like the config value (not silently ignored).
+foreach(_v nan 0 -0 -1)
+  fbsim_add_failure_test(arm3_coupled_rejects_cli_t_end_${_v} "arm3_coupled: error: config: 'simulation.t_end' must be in \\(0, 1e5\\] s \\(got ${_v}\\)"
+    $<TARGET_FILE:arm3_coupled> --t-end ${_v} --out ${smoke}/bad)
+endforeach()

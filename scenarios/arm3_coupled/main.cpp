@@ -22,6 +22,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 int main(int argc, char** argv) {
   using namespace fbsim::scenario;
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     CLI::App app{"3-DOF arm (paper 001): NNAC with CUC vs NNAC without CUC vs AC, in Bullet"};
     std::string config_file, out_dir = "out/arm3_coupled", controller;
     std::vector<std::string> settings;
-    double t_end = -1.0;
+    std::optional<double> t_end;  // every given value goes to the config, whose validate() refuses 0, -1, -0, nan
     bool print_config = false, quiet = false, plots = false;
     app.add_option("--config", config_file, "JSON file overriding the defaults (keys as in --print-config)")
         ->check(CLI::ExistingFile);
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
     if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
     Json config_json = resolveConfig(Json(Arm3CoupledConfig{}), config_file, settings);
-    if (t_end > 0.0) config_json["simulation"]["t_end"] = t_end;
+    if (t_end) config_json["simulation"]["t_end"] = *t_end;
     if (!controller.empty()) config_json["evaluation"]["controllers"] = Json::array({controller});
     const auto config = configFromJson<Arm3CoupledConfig>(config_json, "arm3_coupled config");
     config.validate();

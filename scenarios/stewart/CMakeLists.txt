@@ -59,3 +59,9 @@ add_test(NAME stewart_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smoke}/de
   -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=12
   -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
 set_tests_properties(stewart_determinism PROPERTIES FIXTURES_REQUIRED stewart_determinism)
+
+# --t-end from the command line is checked like the config value (not silently ignored).
+foreach(_v nan 0 -0 -1)
+  fbsim_add_failure_test(stewart_rejects_cli_t_end_${_v} "stewart: error: config: 't_end' must be in \\(0, 1e4\\] s"
+    $<TARGET_FILE:stewart> --t-end ${_v} --out ${smoke}/bad)
+endforeach()

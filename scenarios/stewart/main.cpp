@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 int main(int argc, char** argv) {
   using namespace fbsim::scenario;
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
     std::string config_file, out_dir = "out/stewart";
     std::vector<std::string> settings;
     std::vector<std::string> runs, gain_sets;
-    double t_end = -1.0;
+    std::optional<double> t_end;  // every given value goes to the config, whose validate() refuses 0, -1, -0, nan
     bool print_config = false, plots = false, quiet = false, keep_failed = false, strict = false;
     fbsim::engine::RenderOptions render;
     app.add_option("--config", config_file, "JSON file overriding the defaults (keys as in --print-config)")
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
     if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
     Json config_json = resolveStewartConfig(config_file, settings);
-    if (t_end > 0) config_json["t_end"] = t_end;
+    if (t_end) config_json["t_end"] = *t_end;
     if (!runs.empty()) config_json["runs"] = runs;
     if (!gain_sets.empty()) config_json["gain_sets"] = gain_sets;
     const StewartScenarioConfig config = stewartConfigFromJson(config_json);

@@ -18,3 +18,7 @@ fbsim_add_failure_test(stewart_jacobian_bad_pose_size "--pose: At least 6 requir
 fbsim_add_failure_test(stewart_jacobian_bad_pose_value "--pose value 3 is not finite" $<TARGET_FILE:stewart_jacobian> --pose 0 0 nan 0 0 0)
 fbsim_add_failure_test(stewart_jacobian_bad_preset "stewart preset 'no_such_preset'" $<TARGET_FILE:stewart_jacobian> --preset no_such_preset)
 fbsim_add_failure_test(stewart_jacobian_bad_geometry "field 'neutral_height'" $<TARGET_FILE:stewart_jacobian> --geometry ${CMAKE_CURRENT_SOURCE_DIR}/bad_geometry.json)
+
+# Non-finite results are refused, not printed as null.
+fbsim_add_failure_test(stewart_jacobian_rejects_huge_pose "stewart_jacobian: error: result 'condition_number' is not finite \\(inf\\): the pose is beyond the range" $<TARGET_FILE:stewart_jacobian> --pose 1e308 0 0 0 0 0)
+fbsim_add_failure_test(stewart_jacobian_rejects_singular_pose "stewart_jacobian: error: result 'condition_number' is not finite \\(inf\\): J_L is singular" $<TARGET_FILE:stewart_jacobian> --pose 2 0 -2 0 0 0)

@@ -20,8 +20,11 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fc = fbsim::control;
@@ -103,6 +106,35 @@ json scanLine(const fc::StewartGeometry& g, const fc::StewartVector6& q0, const 
           {"leaves_leg_length_limits", outside_limits}};
 }
 
+// The first number in `j` that is not finite (nlohmann would print it as null): its JSON
+// path ("condition_number", "leg_lengths[0]", "line.condition_number_max") and value.
+std::optional<std::pair<std::string, double>> firstNonFinite(const json& j, const std::string& path = "") {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return std::make_pair(path, j.get<double>());
+  if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i)
+      if (auto bad = firstNonFinite(j[i], path + "[" + std::to_string(i) + "]")) return bad;
+  } else if (j.is_object()) {
+    for (const auto& [key, value] : j.items())
+      if (auto bad = firstNonFinite(value, path.empty() ? key : path + "." + key)) return bad;
+  }
+  return std::nullopt;
+}
+
+// Refuses a result that holds a non-finite number: which one, its value, and why.
+void requireFiniteResult(const json& out) {
+  const auto bad = firstNonFinite(out);
+  if (!bad) return;
+  std::ostringstream os;
+  os << "result '" << bad->first << "' is not finite (" << bad->second << "): ";
+  if (!firstNonFinite(out["leg_lengths"]) && !firstNonFinite(out["jacobian"]))
+    os << "J_L is singular at this pose or along the line (its smallest singular value is 0, so its condition number "
+          "is infinite); choose a pose away from the singularity";
+  else
+    os << "the pose is beyond the range in which the leg lengths and J_L can be computed in double precision; give "
+          "a pose of the platform's size (metres and radians)";
+  throw std::invalid_argument(os.str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,6 +175,7 @@ int main(int argc, char** argv) {
     out["leg_length_limits"] = {g.leg_length_min, g.leg_length_max};
     out["within_leg_length_limits"] = d.L.minCoeff() >= g.leg_length_min && d.L.maxCoeff() <= g.leg_length_max;
     if (!line_to.empty()) out["line"] = scanLine(g, q, toPose(line_to, "--line-to"), samples);
+    requireFiniteResult(out);  // never a null for a number: status 1 and the reason
     std::cout << out.dump(2) << "\n";
     return 0;
   });
