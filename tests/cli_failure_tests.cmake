@@ -103,7 +103,7 @@ fbsim_add_failure_test(arm2_delay_missing_urdf_file "arm2_delay: error: .*no_suc
 
 # A refused model leaves no outputs behind (neither the folder nor its staging copy).
 add_test(NAME arm2_delay_bad_urdf_leaves_nothing COMMAND ${CMAKE_COMMAND}
-  "-DFBSIM_PATHS=${FBSIM_BAD_URDF_OUT}/arm2_zero_mass;${FBSIM_BAD_URDF_OUT}/arm2_zero_mass.partial"
+  "-DFBSIM_PATHS=${FBSIM_BAD_URDF_OUT}/arm2_zero_mass;${FBSIM_BAD_URDF_OUT}/.arm2_zero_mass.fbsim-staging-*"
   -P ${CMAKE_SOURCE_DIR}/scenarios/arm3_coupled/expect_absent.cmake)
 set_tests_properties(arm2_delay_bad_urdf_leaves_nothing PROPERTIES DEPENDS arm2_delay_bad_urdf_zero_mass)
 

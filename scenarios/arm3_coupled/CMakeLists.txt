@@ -46,7 +46,7 @@ fbsim_add_failure_test(arm3_coupled_reports_unstable_gains "nnac_cuc diverged at
   $<TARGET_FILE:arm3_coupled> --set controller.Gamma_r=1 --t-end 1.2 --quiet --out ${smoke}/unstable)
 # ... and leaves nothing behind (neither the folder nor its staging copy).
 add_test(NAME arm3_coupled_divergence_leaves_nothing COMMAND ${CMAKE_COMMAND}
-  -DFBSIM_PATHS=${smoke}/diverged;${smoke}/diverged.partial -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_absent.cmake)
+  -DFBSIM_PATHS=${smoke}/diverged;${smoke}/.diverged.fbsim-staging-* -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_absent.cmake)
 set_tests_properties(arm3_coupled_divergence_leaves_nothing PROPERTIES DEPENDS arm3_coupled_reports_divergence)
 
 # Frames: a few rendered PNGs of the requested size that are not blank.

@@ -288,6 +288,7 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
     controller.advance(dt);
     control::stepPrefilter(pf, pf_state, y_r);
     if (show_progress) progress.update(t + dt, k + 1);
+    throwIfInterrupted();  // SIGINT / SIGTERM: stop at this step (scenarios/common/interrupt.hpp)
   }
   progress.finish();
   if (csv) csv->close();

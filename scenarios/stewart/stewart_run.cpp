@@ -368,6 +368,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     }
     max_drift = std::max(max_drift, drift);
     if (show_progress) progress.update(world.time(), k + 1);
+    throwIfInterrupted();  // SIGINT / SIGTERM: stop at this step (scenarios/common/interrupt.hpp)
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress.finish();
