@@ -354,7 +354,8 @@ StewartGeometry loadStewartGeometry(const std::string& path) {
                                std::to_string(kStewartMaxFileBytes) + " bytes");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw StewartGeometryError(where + "cannot open file");
-  std::string text(static_cast<std::size_t>(kStewartMaxFileBytes) + 1, '\0');
+  // At most one byte beyond the limit (the file may grow after the size check).
+  std::string text(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? kStewartMaxFileBytes : size, kStewartMaxFileBytes)) + 1, '\0');
   try {
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
   } catch (const std::exception& e) {

@@ -668,7 +668,8 @@ UrdfModel parseUrdfFile(const std::filesystem::path& path, const UrdfParseOption
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(name + ": cannot open URDF file");
-  std::string text(static_cast<std::size_t>(kMaxUrdfBytes) + 1, '\0');
+  // At most one byte beyond the limit (the file may grow after the size check).
+  std::string text(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? kMaxUrdfBytes : size, kMaxUrdfBytes)) + 1, '\0');
   try {
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
   } catch (const std::exception& e) {

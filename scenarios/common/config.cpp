@@ -241,7 +241,7 @@ Json loadJsonFile(const std::filesystem::path& path) {
   std::string text;
   try {
     // Read at most one byte beyond the limit (the file may grow after the size check).
-    text.resize(static_cast<std::size_t>(kMaxConfigFileBytes) + 1);
+    text.resize(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? kMaxConfigFileBytes : size, kMaxConfigFileBytes)) + 1);
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
     text.resize(static_cast<std::size_t>(in.gcount()));
   } catch (const std::exception& e) {
