@@ -1,5 +1,7 @@
 #include "control/stewart_computed_torque.hpp"
 
+#include "control/internal_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -15,45 +17,12 @@ namespace fbsim::control {
 
 namespace {
 
+using internal::checkPositiveEntries;
+using internal::checkFiniteEntries;
+using internal::checkStepArguments;
+
 constexpr const char* kParamsOwner = "StewartComputedTorqueParams";
 constexpr const char* kStepWho = "StewartComputedTorqueController::step";
-
-template <typename Derived>
-void checkPositiveEntries(const Eigen::MatrixBase<Derived>& v, const std::string& name) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i]) || !(v[i] > 0.0)) {
-      throw std::invalid_argument(name + "[" + std::to_string(i) + "] must be finite and > 0, got " +
-                                  std::to_string(v[i]));
-    }
-  }
-}
-
-template <typename Derived>
-void checkFiniteEntries(const Eigen::MatrixBase<Derived>& m, const std::string& name) {
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    for (Eigen::Index c = 0; c < m.cols(); ++c) {
-      if (!std::isfinite(m(r, c))) {
-        throw std::invalid_argument(name + "(" + std::to_string(r) + "," + std::to_string(c) +
-                                    ") is not finite");
-      }
-    }
-  }
-}
-
-void checkStepArguments(double t, double dt, const StewartControllerInput& in) {
-  const std::string w(kStepWho);
-  if (!std::isfinite(t)) {
-    throw std::invalid_argument(w + ": t is not finite");
-  }
-  if (!std::isfinite(dt) || !(dt > 0.0)) {
-    throw std::invalid_argument(w + ": dt must be finite and > 0, got " + std::to_string(dt));
-  }
-  checkFiniteEntries(in.q, w + ": input q");
-  checkFiniteEntries(in.qdot, w + ": input qdot");
-  checkFiniteEntries(in.qd, w + ": input qd");
-  checkFiniteEntries(in.J_L_q, w + ": input J_L_q");
-  checkFiniteEntries(in.Y_q, w + ": input Y_q");
-}
 
 void checkDesired(const StewartDesiredMotion& d, const std::string& name) {
   const std::string w(kStepWho);
@@ -156,7 +125,7 @@ void StewartComputedTorqueController::setDesiredTrajectory(StewartDesiredTraject
 
 StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
                                                               const StewartControllerInput& in) {
-  checkStepArguments(t, dt, in);
+  checkStepArguments(kStepWho, t, dt, in);
   StewartDesiredMotion desired;
   if (trajectory_) {
     desired = trajectory_(t);
@@ -170,7 +139,7 @@ StewartControllerOutput StewartComputedTorqueController::step(double t, double d
 StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
                                                               const StewartControllerInput& in,
                                                               const StewartDesiredMotion& desired) {
-  checkStepArguments(t, dt, in);
+  checkStepArguments(kStepWho, t, dt, in);
   checkDesired(desired, "desired");
 
   StewartComputedTorqueTerms terms;

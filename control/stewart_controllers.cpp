@@ -1,5 +1,7 @@
 #include "control/stewart_controllers.hpp"
 
+#include "control/internal_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
@@ -18,42 +20,9 @@ namespace fbsim::control {
 
 namespace {
 
-template <typename Derived>
-void checkPositiveEntries(const Eigen::MatrixBase<Derived>& v, const std::string& name) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i]) || !(v[i] > 0.0)) {
-      throw std::invalid_argument(name + "[" + std::to_string(i) + "] must be finite and > 0, got " +
-                                  std::to_string(v[i]));
-    }
-  }
-}
-
-template <typename Derived>
-void checkFiniteEntries(const Eigen::MatrixBase<Derived>& m, const std::string& name) {
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    for (Eigen::Index c = 0; c < m.cols(); ++c) {
-      if (!std::isfinite(m(r, c))) {
-        throw std::invalid_argument(name + "(" + std::to_string(r) + "," + std::to_string(c) +
-                                    ") is not finite");
-      }
-    }
-  }
-}
-
-void checkStepArguments(const char* who, double t, double dt, const StewartControllerInput& in) {
-  const std::string w(who);
-  if (!std::isfinite(t)) {
-    throw std::invalid_argument(w + ": t is not finite");
-  }
-  if (!std::isfinite(dt) || !(dt > 0.0)) {
-    throw std::invalid_argument(w + ": dt must be finite and > 0, got " + std::to_string(dt));
-  }
-  checkFiniteEntries(in.q, w + ": input q");
-  checkFiniteEntries(in.qdot, w + ": input qdot");
-  checkFiniteEntries(in.qd, w + ": input qd");
-  checkFiniteEntries(in.J_L_q, w + ": input J_L_q");
-  checkFiniteEntries(in.Y_q, w + ": input Y_q");
-}
+using internal::checkPositiveEntries;
+using internal::checkFiniteEntries;
+using internal::checkStepArguments;
 
 StewartVector6 solveLegForces(const StewartMatrix6& J_L_q, const StewartVector6& F, double cond,
                               double max_condition_number);

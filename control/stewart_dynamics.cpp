@@ -1,10 +1,11 @@
 #include "control/stewart_dynamics.hpp"
 
+#include "control/internal_checks.hpp"
+
 #include <unsupported/Eigen/AutoDiff>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include <cmath>
 #include <cstddef>
@@ -14,6 +15,9 @@
 
 namespace fbsim::control {
 namespace {
+
+using internal::num;
+using internal::vec;
 
 using Frames = std::array<Eigen::Matrix3d, 6>;
 using AD = Eigen::AutoDiffScalar<StewartVector6>;  // value + gradient with respect to q
@@ -35,22 +39,6 @@ constexpr double kMinCosT2 = 1e-9;
 
 double value(double x) { return x; }
 double value(const AD& x) { return x.value(); }
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-std::string vec(const StewartVector6& v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "[";
-  for (int i = 0; i < 6; ++i) os << (i ? ", " : "") << v(i);
-  os << "]";
-  return os.str();
-}
 
 void checkFinite(const StewartVector6& v, const char* name, const std::string& caller) {
   if (!v.allFinite())
@@ -298,9 +286,7 @@ StewartVector6 stewartInverseDynamics(const StewartGeometry& geometry, const Ste
                                       const StewartDynamicsOptions& options) {
   checkFinite(qddot, "qddot", "stewartInverseDynamics");
   const StewartDynamicsTerms t = computeStewartDynamics(geometry, q, qdot, options);
-  const Eigen::JacobiSVD<StewartMatrix6> svd(t.J_L);
-  const auto& s = svd.singularValues();
-  const double rc = s(0) > 0.0 ? s(5) / s(0) : 0.0;
+  const double rc = 1.0 / stewartConditionNumber(t.J_L);  // sigma_min / sigma_max, 0 when singular
   if (!(rc >= options.min_rcond))
     throw StewartSingularityError("stewartInverseDynamics: the leg Jacobian J_L is singular at q = " + vec(q) +
                                   " (rcond = " + num(rc) + " < " + num(options.min_rcond) +

@@ -1,5 +1,7 @@
 #include "control/stewart_kinematics.hpp"
 
+#include "control/internal_checks.hpp"
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -11,21 +13,8 @@
 namespace fbsim::control {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-std::string vec(const StewartVector6& v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "[";
-  for (int i = 0; i < 6; ++i) os << (i ? ", " : "") << v(i);
-  os << "]";
-  return os.str();
-}
+using internal::num;
+using internal::vec;
 
 double rcond(const StewartMatrix6& J) {
   const Eigen::JacobiSVD<StewartMatrix6> svd(J);
