@@ -55,9 +55,13 @@ int main(int argc, char** argv) {
   for (const auto& s : settings) {
     const auto d = testing::measureStaticHold(g, s, 1e-3, 2.0);
     const auto a = testing::checkAccelerations(g, g, s, 20, 5);
+    StewartVector6 q_final[3];
     double e[3];
-    for (int k = 0; k < 3; ++k) e[k] = testing::checkTrajectory(g, g, s, 1e-3 / (1 << k), t_end, amplitude, ref).position_error;
-    const double bR = testing::richardsonTrajectoryError(g, s, 1e-3, t_end, amplitude, ref);
+    for (int k = 0; k < 3; ++k) {
+      q_final[k] = testing::finalPose(g, s, 1e-3 / (1 << k), t_end, amplitude);
+      e[k] = testing::trajectoryPositionError(q_final[k], ref);
+    }
+    const double bR = testing::richardsonTrajectoryError(q_final[0], q_final[1], ref);
     const auto c0 = testing::checkEnergy(g, g, s, 1e-3, 0.3, 0.0, true, qdot0);
     const auto c1 = testing::checkEnergy(g, g, s, 1e-3, t_end, amplitude);
     const auto c2 = testing::checkEnergy(g, g, s, 0.5e-3, t_end, amplitude);

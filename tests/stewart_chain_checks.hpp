@@ -71,38 +71,11 @@ inline StewartVector6 openLoopForce(const StewartVector6& tau_static, double amp
   return tau;
 }
 
-struct TrajectoryCheck {
-  double position_error = 0.0;  ///< [m] |p_bullet - p_model| at t_end
-  double angle_error = 0.0;     ///< [rad] rotation between the two platform orientations at t_end
-  double leg_length_error = 0.0;  ///< [m] largest leg-length difference at t_end
-};
-
 /// Starting pose of (b) and (c): off home in every axis, at rest.
 inline StewartVector6 trajectoryStartPose() {
   StewartVector6 q;
   q << 0.05, -0.04, 0.1, 0.05, -0.06, 0.08;
   return q;
-}
-
-/// (b) Bullet at dt under openLoopForce vs the analytic model by RK4 at step h_ref.
-inline TrajectoryCheck checkTrajectory(const control::StewartGeometry& plant, const control::StewartGeometry& model,
-                                       const ChainSetting& s, double dt, double t_end, double amplitude,
-                                       const control::StewartRk4Result& reference) {
-  const StewartVector6 q0 = trajectoryStartPose();
-  const StewartVector6 tau_static = staticLegForces(plant, q0);
-  StewartChain chain(plant, s, dt, q0, StewartVector6::Zero());
-  const long n = std::lround(t_end / dt);
-  for (long k = 0; k < n; ++k) chain.step(openLoopForce(tau_static, amplitude, k * dt));
-  (void)model;
-  const auto st = chain.measure();
-  const auto& ref = reference.final_state;
-  TrajectoryCheck out;
-  out.position_error = (st.q.head<3>() - ref.q.head<3>()).norm();
-  const Eigen::AngleAxisd aa(control::stewartRotation(ref.q.tail<3>()).transpose() * control::stewartRotation(st.q.tail<3>()));
-  out.angle_error = std::abs(aa.angle());
-  // Bullet's leg lengths against the reference's: every body enters them.
-  out.leg_length_error = (chain.model().legLengths() - control::stewartLegLengths(plant, ref.q)).cwiseAbs().maxCoeff();
-  return out;
 }
 
 /// Bullet's final pose at dt under the forcing of (b).
@@ -116,18 +89,28 @@ inline StewartVector6 finalPose(const control::StewartGeometry& plant, const Cha
   return chain.measure().q;
 }
 
+/// (b) Distance [m] of a final platform position to the reference's.
+inline double trajectoryPositionError(const StewartVector6& q, const control::StewartRk4Result& reference) {
+  return (q.head<3>() - reference.final_state.q.head<3>()).norm();
+}
+
 /// (b) extrapolated: Richardson 2 q(dt/2) - q(dt) of Bullet's final pose against the
 /// reference's, largest component [m or rad]. For a first-order step that converges to
 /// the reference this is O(dt^2); a wrong model or a non-physical push leaves an error
 /// that does not shrink.
-inline double richardsonTrajectoryError(const control::StewartGeometry& plant, const ChainSetting& s, double dt,
-                                        double t_end, double amplitude, const control::StewartRk4Result& reference) {
-  const StewartVector6 q1 = finalPose(plant, s, dt, t_end, amplitude);
-  const StewartVector6 q2 = finalPose(plant, s, 0.5 * dt, t_end, amplitude);
-  StewartVector6 d = 2.0 * q2 - q1 - reference.final_state.q;
+inline double richardsonTrajectoryError(const StewartVector6& q_dt, const StewartVector6& q_half_dt,
+                                        const control::StewartRk4Result& reference) {
+  StewartVector6 d = 2.0 * q_half_dt - q_dt - reference.final_state.q;
   // The angles of the three may sit on branches 2 pi apart (yaw is unwrapped along each run).
   for (int a = 3; a < 6; ++a) d(a) -= 2.0 * M_PI * std::round(d(a) / (2.0 * M_PI));
   return d.cwiseAbs().maxCoeff();
+}
+
+/// The same from Bullet runs at dt and dt/2 made here.
+inline double richardsonTrajectoryError(const control::StewartGeometry& plant, const ChainSetting& s, double dt,
+                                        double t_end, double amplitude, const control::StewartRk4Result& reference) {
+  return richardsonTrajectoryError(finalPose(plant, s, dt, t_end, amplitude),
+                                   finalPose(plant, s, 0.5 * dt, t_end, amplitude), reference);
 }
 
 /// The analytic reference of (b): RK4 at step h under the same forcing.

@@ -82,9 +82,13 @@ TEST(StewartClosedChain, ForcedMotionConvergesToTheAnalyticModelAtFirstOrder) {
   const auto g = stewartPreset("mathworks");
   const double t_end = 1.0, amplitude = 2000.0;
   const auto ref = trajectoryReference(g, g, t_end, amplitude, 5e-4);
+  // Bullet's final poses at dt = 1, 0.5, 0.25 ms, made once and judged against every reference.
+  StewartVector6 q_final[3];
   double e[3];
-  for (int k = 0; k < 3; ++k)
-    e[k] = checkTrajectory(g, g, scenarioDefaultSetting(), 1e-3 / (1 << k), t_end, amplitude, ref).position_error;
+  for (int k = 0; k < 3; ++k) {
+    q_final[k] = finalPose(g, scenarioDefaultSetting(), 1e-3 / (1 << k), t_end, amplitude);
+    e[k] = trajectoryPositionError(q_final[k], ref);
+  }
   std::printf("(b) distance at t_end: dt 1ms %.3e, 0.5ms %.3e, 0.25ms %.3e m\n", e[0], e[1], e[2]);
   EXPECT_LT(e[0], 3e-3);
   EXPECT_GT(e[0] / e[1], 1.8);
@@ -92,7 +96,7 @@ TEST(StewartClosedChain, ForcedMotionConvergesToTheAnalyticModelAtFirstOrder) {
   EXPECT_GT(e[1] / e[2], 1.8);
   EXPECT_LT(e[1] / e[2], 2.2);
 
-  const double extrapolated = richardsonTrajectoryError(g, scenarioDefaultSetting(), 1e-3, t_end, amplitude, ref);
+  const double extrapolated = richardsonTrajectoryError(q_final[0], q_final[1], ref);
   std::printf("(b) Richardson (1 ms, 0.5 ms): %.3e\n", extrapolated);
   EXPECT_LT(extrapolated, 1e-5);
   const double old = richardsonTrajectoryError(g, oldKinematicProjection(), 1e-3, t_end, amplitude, ref);
@@ -100,7 +104,7 @@ TEST(StewartClosedChain, ForcedMotionConvergesToTheAnalyticModelAtFirstOrder) {
   EXPECT_GT(old, 1e-4) << "the old projection must fail (b)";
   for (const auto& p : kParameters) {
     const auto wrong_ref = trajectoryReference(g, perturbed(g, p, 1.1), t_end, amplitude, 5e-4);
-    const double w = richardsonTrajectoryError(g, scenarioDefaultSetting(), 1e-3, t_end, amplitude, wrong_ref);
+    const double w = richardsonTrajectoryError(q_final[0], q_final[1], wrong_ref);
     std::printf("(b) Richardson with 10%% error in %s: %.3e\n", p.c_str(), w);
     EXPECT_GT(w, 1e-4) << "a 10% error in " << p << " must fail (b)";
   }
