@@ -3,6 +3,6 @@ file(GLOB FBSIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benc
 foreach(source ${FBSIM_BENCH_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE fbsim_scenario fbsim_engine fbsim_control benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE fbsim_scenario fbsim_engine fbsim_render fbsim_control benchmark::benchmark)
   fbsim_target_warnings(${name})
 endforeach()

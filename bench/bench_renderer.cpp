@@ -7,8 +7,8 @@
 //
 // The "fps" counter is rendered frames per second of wall time (docs/rendering.md).
 
-#include "engine/png_writer.hpp"
-#include "engine/renderer.hpp"
+#include "engine/render/png_writer.hpp"
+#include "engine/render/renderer.hpp"
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>

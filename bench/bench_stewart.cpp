@@ -11,8 +11,9 @@
 // items_per_second = steps per CPU second, loop_error_max [m] over the run.
 
 #include "control/stewart_controllers.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
 

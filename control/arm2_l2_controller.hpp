@@ -40,8 +40,8 @@
 // step(t_k, q_k, q'_k) with t_k = k dt returns tau_k (held over [t_k, t_{k+1})) and then
 // advances thetahat by explicit Euler, thetahat_{k+1} = thetahat_k + dt thetahat'_k.
 
-#include "control/arm2_model.hpp"
-#include "control/delay_line.hpp"
+#include "control/model/arm2_model.hpp"
+#include "control/model/delay_line.hpp"
 
 #include <Eigen/Core>
 

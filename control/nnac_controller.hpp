@@ -37,7 +37,7 @@
 // varthetahat (27c) (for the input-related part p_tau tau, (23), (43)). Which terms each
 // controller keeps is decided in exactly one place, structureOf() in nnac_controller.cpp.
 
-#include "control/arm3_model.hpp"
+#include "control/model/arm3_model.hpp"
 #include "control/rbf_network.hpp"
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 #include "control/stewart_computed_torque.hpp"
 
-#include "control/internal_checks.hpp"
+#include "control/model/internal_checks.hpp"
 
 #include <algorithm>
 #include <cmath>

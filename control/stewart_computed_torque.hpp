@@ -2,12 +2,12 @@
 // Computed-torque (inverse-dynamics, "feedback linearisation") controller for the Stewart
 // platform, in task space. NOT from paper 002 (which has only TCAC (17) and AC (22),
 // control/stewart_controllers.hpp): it is the project's end-to-end check that the analytic
-// model (control/stewart_dynamics.hpp), the leg Jacobian and the Bullet plant agree. With an
+// model (control/model/stewart_dynamics.hpp), the leg Jacobian and the Bullet plant agree. With an
 // exact model, the closed loop IS the linear error dynamics below, so any deviation of the
 // measured error from their closed-form solution measures a disagreement between model and
 // plant (a wrong mass or inertia, a wrong Jacobian, a plant that is not M q'' + C q' + G).
 //
-// Plant (paper 002 (2), control/stewart_dynamics.hpp):
+// Plant (paper 002 (2), control/model/stewart_dynamics.hpp):
 //   M(q) q'' + C(q, q') q' + G(q) = J_L(q)^T tau,   q = [X Y Z beta gamma delta],
 // q' the EULER-ANGLE RATES for the three angles (the Lagrangian coordinates), tau the six
 // leg forces, J_L = dL/dq.
@@ -63,9 +63,9 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "control/stewart_controllers.hpp"
-#include "control/stewart_dynamics.hpp"
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_gravity.hpp"
+#include "control/model/stewart_dynamics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/model/stewart_gravity.hpp"
 
 namespace fbsim::control {
 

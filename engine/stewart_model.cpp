@@ -1,7 +1,7 @@
 #include "engine/stewart_model.hpp"
 
-#include "control/stewart_dynamics.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_dynamics.hpp"
+#include "control/model/stewart_kinematics.hpp"
 #include "engine/bullet_conversions.hpp"
 #include "engine/errors.hpp"
 

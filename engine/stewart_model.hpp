@@ -14,8 +14,8 @@
 // upper-leg tip and its platform attachment point close the loops. The loop-closure
 // error (largest tip-to-attachment distance) is measured every step.
 
-#include "control/stewart_dynamics.hpp"
-#include "control/stewart_geometry.hpp"
+#include "control/model/stewart_dynamics.hpp"
+#include "control/model/stewart_geometry.hpp"
 #include "engine/geometry.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/multibody.hpp"
@@ -36,7 +36,7 @@ struct StewartModelOptions {
   /// gives none; Bullet's articulated-body algorithm needs a body here. Its COM is the
   /// joint centre, fixed in the world, so its mass never enters the dynamics (no gravity
   /// load, no translation); its inertia about the first joint axis does, and the analytic
-  /// model (control/stewart_dynamics.hpp) includes it with the same default.
+  /// model (control/model/stewart_dynamics.hpp) includes it with the same default.
   double cross_mass = 0.1;
   double cross_inertia = control::StewartDynamicsOptions{}.cross_inertia;
   /// Folder of the generated meshes the visuals use (assets/meshes).

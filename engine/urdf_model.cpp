@@ -1,6 +1,7 @@
 #include "engine/urdf_model.hpp"
 
 #include "engine/errors.hpp"
+#include "control/parsers/xml_scan.hpp"
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -21,6 +22,10 @@
 
 namespace fbsim::engine {
 namespace {
+
+using parsers::scanXml;
+using parsers::XmlTag;
+using parsers::xmlNestingDepth;
 
 // Collects the messages urdfdom reports through console_bridge while one parse runs,
 // so that they can be put into the exception instead of onto stderr. The previous
@@ -378,81 +383,6 @@ std::vector<std::string> UrdfModel::movableJointNames() const {
 
 namespace {
 
-// One tag of an XML text, as TinyXML (urdfdom's parser) splits the text into nodes:
-// "<!--" to "-->", "<![CDATA[" to "]]>", any other "<!" or "<?" to the next '>' (no tag),
-// "</name>" an end tag, "<name ...>" a start tag, "<name .../>" an empty element; quoted
-// attribute values may hold '>' and '<'.
-struct XmlTag {
-  int depth = 0;                 ///< 1 for the top-level element
-  std::string_view name;
-  std::string_view attributes;   ///< the text between the name and '>' (start tags)
-  bool end = false;              ///< "</name>"
-  bool empty = false;            ///< "<name/>"
-};
-
-// Calls on_tag(const XmlTag&) for every tag in order; stops when it returns false.
-template <class F>
-void scanXml(std::string_view text, F&& on_tag) {
-  int depth = 0;
-  const std::size_t n = text.size();
-  auto skipPast = [&](std::size_t from, std::string_view end) {
-    const auto at = text.find(end, from);
-    return at == std::string_view::npos ? n : at + end.size();
-  };
-  auto nameEnd = [&](std::size_t from) {
-    while (from < n && !std::isspace(static_cast<unsigned char>(text[from])) && text[from] != '/' && text[from] != '>') ++from;
-    return from;
-  };
-  std::size_t i = 0;
-  while (i < n) {
-    if (text[i] != '<') {
-      ++i;
-      continue;
-    }
-    const std::string_view rest = text.substr(i);
-    if (rest.substr(0, 4) == "<!--") {
-      i = skipPast(i + 4, "-->");
-    } else if (rest.substr(0, 9) == "<![CDATA[") {
-      i = skipPast(i + 9, "]]>");
-    } else if (rest.substr(0, 2) == "<!" || rest.substr(0, 2) == "<?") {
-      i = skipPast(i + 2, ">");
-    } else if (rest.substr(0, 2) == "</") {
-      XmlTag tag;
-      tag.depth = depth;
-      tag.name = text.substr(i + 2, nameEnd(i + 2) - (i + 2));
-      tag.end = true;
-      if (depth > 0) --depth;
-      if (!on_tag(tag)) return;
-      i = skipPast(i + 2, ">");
-    } else {
-      // A start tag: to its '>' outside quotes.
-      const std::size_t name_end = nameEnd(i + 1);
-      std::size_t k = name_end;
-      char quote = 0;
-      bool closed = false;
-      for (; k < n; ++k) {
-        const char c = text[k];
-        if (quote != 0) {
-          if (c == quote) quote = 0;
-        } else if (c == '"' || c == '\'') {
-          quote = c;
-        } else if (c == '>') {
-          closed = true;
-          break;
-        }
-      }
-      XmlTag tag;
-      tag.depth = depth + 1;
-      tag.name = text.substr(i + 1, name_end - (i + 1));
-      tag.empty = closed && text[k - 1] == '/';
-      tag.attributes = text.substr(name_end, (closed ? k : n) - name_end);
-      if (!tag.empty) ++depth;
-      if (!on_tag(tag)) return;
-      i = closed ? k + 1 : n;
-    }
-  }
-}
-
 // The value of attribute `name` in a start tag's attribute text ("" when absent).
 std::string_view attributeValue(std::string_view attributes, std::string_view name) {
   std::size_t i = 0;
@@ -584,15 +514,6 @@ std::size_t firstBadByte(std::string_view text) {
 }
 
 }  // namespace
-
-int xmlNestingDepth(std::string_view text, int limit) {
-  int deepest = 0;
-  scanXml(text, [&](const XmlTag& tag) {
-    if (!tag.end) deepest = std::max(deepest, tag.depth);
-    return deepest <= limit;
-  });
-  return deepest;
-}
 
 UrdfModel parseUrdfString(const std::string& xml, const std::string& source, const std::filesystem::path& base_dir,
                           const UrdfParseOptions& options) {

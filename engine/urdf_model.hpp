@@ -65,11 +65,6 @@ inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;  // 16 MiB
 /// TinyXML recurses once per level, and 100k levels overflow the stack).
 inline constexpr int kMaxUrdfXmlDepth = 64;
 
-/// Deepest element nesting in an XML text as TinyXML would parse it (comments, CDATA,
-/// declarations and quoted attribute values skipped), counting stops once above `limit`.
-/// Also used by mesh_loader for COLLADA files.
-[[nodiscard]] int xmlNestingDepth(std::string_view text, int limit);
-
 struct UrdfParseOptions {
   /// A fixed-base model's root link never moves, so it may have no <inertial>.
   bool fixed_base = true;

@@ -10,7 +10,7 @@
 set(FBSIM_FUZZ_TARGETS config urdf stewart_geometry)
 set(fuzz_config_LIBS fbsim_scenario)
 set(fuzz_urdf_LIBS fbsim_engine)
-set(fuzz_stewart_geometry_LIBS fbsim_control)
+set(fuzz_stewart_geometry_LIBS fbsim_parsers)
 
 foreach(target ${FBSIM_FUZZ_TARGETS})
   set(name fuzz_${target})

@@ -6,8 +6,9 @@
 // limit) or be refused with a StewartGeometryError naming the source; anything else
 // escaping, a crash or a hang is a finding.
 
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
+#include "control/model/stewart_kinematics.hpp"
 
 #include <cmath>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
 // The three physics checks of the Bullet Stewart platform against the analytic
-// task-space dynamics (control/stewart_dynamics.hpp), as functions shared by the tests
+// task-space dynamics (control/model/stewart_dynamics.hpp), as functions shared by the tests
 // (tests/test_stewart_closed_chain.cpp) and the table in docs/stewart.md
 // (bench/bench_stewart_closure.cpp):
 //  (a) one-step task-space acceleration vs M^-1 (J_L^T tau - C q' - G);
@@ -9,7 +9,7 @@
 // `model_geometry` is what the analytic side believes; pass a perturbed copy to show a
 // check fails for a wrong mass or inertia.
 
-#include "control/stewart_dynamics.hpp"
+#include "control/model/stewart_dynamics.hpp"
 #include "tests/stewart_chain_fixture.hpp"
 
 #include <cmath>

@@ -3,9 +3,10 @@
 // given leg forces: shared by the closed-chain dynamics tests and the measurement that
 // fills the table in docs/stewart.md (bench/bench_stewart_closure.cpp).
 
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
 #include "scenarios/stewart/stewart_config.hpp"

@@ -8,7 +8,7 @@
 // the payload's 1e-12 kg m^2 inertia that the analytic point mass neglects is 1e-12
 // relative to M22 >= 0.83 kg m^2. 1e-10 leaves two orders of margin above both and is
 // still far below any modelling error (a wrong lc, I or sign is >= 1e-2 relative).
-#include "control/arm2_model.hpp"
+#include "control/model/arm2_model.hpp"
 #include "engine/lockstep.hpp"
 #include "engine/multibody_kinematics.hpp"
 #include "engine/urdf_model.hpp"
@@ -108,7 +108,7 @@ TEST_F(Arm2BulletRandom, MassMatrixBiasForcesAndTipJacobianAgree) {
     const double b_scale = Cqd.cwiseAbs().maxCoeff() + G.cwiseAbs().maxCoeff() + 1e-3;
     worst_b = std::max(worst_b, relErr(b_bt, Cqd + G, b_scale));
 
-    // Tip: world (x, y, z) <-> plane (x, up) with world y = 0 (see control/arm2_model.hpp).
+    // Tip: world (x, y, z) <-> plane (x, up) with world y = 0 (see control/model/arm2_model.hpp).
     const Eigen::Vector2d p_plane = control::computeArm2TipPosition(model, q);
     const Eigen::Vector3d p_W = body.comPose(plant.payload_link).translation();
     worst_p = std::max(worst_p, relErr(p_W, Eigen::Vector3d(p_plane(0), 0.0, p_plane(1)), 1.0));

@@ -1,7 +1,7 @@
 // Analytic two-link arm model of Ren, Sun & Fu (2014), (5.1)-(5.4): hand-computed values,
 // and independent paths (kinetic energy from the centres of mass, potential energy from
 // heights, Christoffel symbols, finite differences).
-#include "control/arm2_model.hpp"
+#include "control/model/arm2_model.hpp"
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>

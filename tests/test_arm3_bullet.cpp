@@ -10,8 +10,8 @@
 // principal-axis rotation is the identity up to round-off. 1e-9 leaves orders of margin
 // and is far below any modelling error (a wrong lc, I or p reading is >= 1e-3 relative).
 
-#include "control/arm3_model.hpp"
-#include "control/coupling_uncertainty.hpp"
+#include "control/model/arm3_model.hpp"
+#include "control/model/coupling_uncertainty.hpp"
 #include "engine/lockstep.hpp"
 #include "engine/multibody.hpp"
 #include "engine/multibody_kinematics.hpp"

@@ -4,7 +4,7 @@
 // C q' against Lagrange's equations evaluated by finite differences of the kinetic energy,
 // and Property 1 (H' - 2C skew-symmetric).
 
-#include "control/arm3_model.hpp"
+#include "control/model/arm3_model.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Camera: view and projection against the pinhole model worked by hand, framing, JSON.
 
-#include "engine/camera.hpp"
+#include "engine/render/camera.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,7 +1,7 @@
 // The coupled uncertainty (54)-(55) and the disturbance d(t) (control/coupling_uncertainty)
 // against hand-computed values and the closed-form solution of (54) for a held input.
 
-#include "control/coupling_uncertainty.hpp"
+#include "control/model/coupling_uncertainty.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Delay line x(t - h) with an initial function on [-h, 0): hand-computed values.
-#include "control/delay_line.hpp"
+#include "control/model/delay_line.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // FrameClock: frames at a fixed rate of simulated time, whatever the physics step.
 
-#include "engine/frame_clock.hpp"
+#include "engine/render/frame_clock.hpp"
 
 #include <gtest/gtest.h>
 

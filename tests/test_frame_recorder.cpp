@@ -4,8 +4,8 @@
 // encode with the ffmpeg that scripts/setup.sh installs (scripts/packages.txt), read back
 // with its ffprobe.
 
-#include "engine/frame_recorder.hpp"
-#include "engine/video.hpp"
+#include "engine/render/frame_recorder.hpp"
+#include "engine/render/video.hpp"
 
 #include <unistd.h>
 

@@ -5,7 +5,8 @@
 // motion, never adding kinetic energy), checked with a mass matrix assembled
 // independently of the projection's own algebra.
 
-#include "control/stewart_geometry.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 #include "engine/bullet_conversions.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/multibody_kinematics.hpp"

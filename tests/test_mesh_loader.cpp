@@ -1,7 +1,7 @@
 // Mesh loading through assimp: hand-written files with known vertices, the generated
 // meshes in assets/meshes against their documented sizes, bad files, and the cache.
 
-#include "engine/mesh_loader.hpp"
+#include "engine/render/mesh_loader.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // PNG writing: write with engine::writePng, read back with libpng's own simplified
 // reader (an independent path) and compare every byte; frame naming and errors.
 
-#include "engine/png_writer.hpp"
+#include "engine/render/png_writer.hpp"
 
 #include <png.h>
 #include <unistd.h>

@@ -1,7 +1,7 @@
 // Offscreen rendering: known scenes whose images are predicted by hand with the
 // pinhole model (f = (height/2) / tan(fov/2), image centre at (width/2, height/2)).
 
-#include "engine/renderer.hpp"
+#include "engine/render/renderer.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,7 @@
 // The paper's Appendix (A1)-(A25), as printed and corrected, against the general vector form.
-#include "control/stewart_appendix.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_appendix.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 
 #include <gtest/gtest.h>
 

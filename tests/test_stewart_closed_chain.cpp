@@ -1,6 +1,6 @@
 // The closed chain's dynamics: the Bullet Stewart platform (six U-P legs closed on the
 // platform, defaults of the scenario) against an independent reference, the analytic
-// task-space dynamics M, C, G of control/stewart_dynamics.hpp (Lagrange in the task
+// task-space dynamics M, C, G of control/model/stewart_dynamics.hpp (Lagrange in the task
 // coordinates, leg parts and universal-joint crosses included):
 //  - the static hold of the neutral pose under its static leg forces;
 //  - (a) one-step task-space accelerations at random states of both presets;

@@ -1,5 +1,5 @@
 // Computed-torque controller for the Stewart platform (control/stewart_computed_torque.hpp).
-// Closed loop on the analytic plant (control/stewart_dynamics.hpp, classical RK4 at
+// Closed loop on the analytic plant (control/model/stewart_dynamics.hpp, classical RK4 at
 // h = 1e-3 s, the law evaluated at every RK4 stage with the exact stage state, i.e. the
 // continuous-time law): with the exact model the error follows e'' + K_D e' + K_P e = 0
 // (compared with the closed-form critically damped solution) and a sinusoid is tracked;
@@ -7,9 +7,10 @@
 // fail). Saturation per leg, refusal of bad parameters / inputs / singular J_L, JSON.
 #include "control/stewart_computed_torque.hpp"
 
-#include "control/stewart_dynamics.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_dynamics.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 
 #include <gtest/gtest.h>
 

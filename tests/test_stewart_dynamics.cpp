@@ -1,12 +1,13 @@
-// Stewart task-space dynamics M q'' + C q' + G = J_L^T tau (control/stewart_dynamics.hpp):
+// Stewart task-space dynamics M q'' + C q' + G = J_L^T tau (control/model/stewart_dynamics.hpp):
 // M against kinetic energies computed body by body from finite differences of body poses
 // written independently here (the engine's own construction: Euler angles of the
 // universal joints, no Jacobians), C against the Lagrange equations and the skew
 // property, G against the potential, energy balance of RK4 trajectories, inverse vs
 // forward dynamics, errors. Both presets, 100+ states each.
-#include "control/stewart_dynamics.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_dynamics.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 
 #include <gtest/gtest.h>
 

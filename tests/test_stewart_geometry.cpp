@@ -1,6 +1,7 @@
 // Stewart geometry loader, presets, rotation convention and angular-velocity map.
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
+#include "control/model/stewart_kinematics.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,8 +1,9 @@
 // Stewart gravity: potential energy, regressor Y(q) with G = Y phi, against finite
 // differences, AutoDiff of an independently written potential, a hand computation and a
 // Newton-Euler statics solution of platform + legs.
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/AutoDiff>

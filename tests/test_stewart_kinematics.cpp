@@ -1,5 +1,6 @@
 // Stewart inverse kinematics, leg-rate Jacobian (vector form) and forward kinematics.
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/AutoDiff>

@@ -2,9 +2,10 @@
 // kinematics of control/: assembly, measured pose, leg lengths, and the closed loops
 // holding while the platform moves.
 
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
 #include "engine/errors.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"

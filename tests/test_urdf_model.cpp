@@ -9,6 +9,7 @@
 
 #include "engine/errors.hpp"
 #include "engine/urdf_model.hpp"
+#include "control/parsers/xml_scan.hpp"
 
 #include <gtest/gtest.h>
 
@@ -566,7 +567,7 @@ TEST(UrdfModelHostile, ElementsNested100kDeepAreRefusedWithoutCrash) {
   EXPECT_CONTAINS(msg, "deep.urdf");
   EXPECT_CONTAINS(msg, "nested deeper than 64 levels");
   // Not counted: comments, CDATA, declarations, quoted '>' and self-closing elements.
-  EXPECT_EQ(xmlNestingDepth("<?xml version=\"1.0\"?><!-- <a><a> --><r x='>' y=\"<b>\"><![CDATA[<c><c>]]><d/><e></e></r>", 100), 2);
+  EXPECT_EQ(parsers::xmlNestingDepth("<?xml version=\"1.0\"?><!-- <a><a> --><r x='>' y=\"<b>\"><![CDATA[<c><c>]]><d/><e></e></r>", 100), 2);
 }
 
 TEST(UrdfModelHostile, JointLoopWithoutARootIsRefusedBeforeUrdfdomLeaksIt) {

@@ -12,7 +12,7 @@ if(NOT CMAKE_TESTING_ENABLED)
 endif()
 
 add_executable(arm2_delay main.cpp)
-target_link_libraries(arm2_delay PRIVATE fbsim_scenario fbsim_engine fbsim_control CLI11::CLI11)
+target_link_libraries(arm2_delay PRIVATE fbsim_scenario CLI11::CLI11)
 fbsim_target_warnings(arm2_delay)
 
 # Smoke tests (short horizons). Outputs go to the build tree, one folder per test (ctest -j).

@@ -7,7 +7,7 @@
 // parameters, and the scenario refuses to run when the two disagree.
 
 #include "control/arm2_l2_controller.hpp"
-#include "control/arm2_model.hpp"
+#include "control/model/arm2_model.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/memory_limit.hpp"
 
@@ -310,7 +310,7 @@ inline control::Arm2L2Params toArm2L2Params(const Arm2DelayConfig& cfg, double d
 ///   for every case until the top-level summary is written;
 /// - delay lines: the controller delays q' (2 doubles) and thetahat (1), the run delays the
 ///   history integral of V (1): 4 doubles per step of delay, ceil(h/dt) + 2 samples each
-///   (control/delay_line.hpp), for the case that is running.
+///   (control/model/delay_line.hpp), for the case that is running.
 inline constexpr double kArm2SeriesBytesPerSample = 3 * sizeof(double);
 inline constexpr double kArm2DelayBytesPerSample = 4 * sizeof(double);
 

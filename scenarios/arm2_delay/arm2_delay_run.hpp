@@ -22,10 +22,10 @@
 // exact; the other integrals are trapezoidal over the samples.
 
 #include "control/arm2_l2_controller.hpp"
-#include "control/arm2_model.hpp"
-#include "control/delay_line.hpp"
+#include "control/model/arm2_model.hpp"
+#include "control/model/delay_line.hpp"
 #include "engine/errors.hpp"
-#include "engine/frame_recorder.hpp"
+#include "engine/render/frame_recorder.hpp"
 #include "engine/lockstep.hpp"
 #include "engine/multibody.hpp"
 #include "engine/urdf_model.hpp"

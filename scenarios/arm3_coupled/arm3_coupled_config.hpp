@@ -5,8 +5,8 @@
 // number the paper gives is a default here with the equation it feeds; every number it
 // does not give is chosen here, with the reason. docs/arm3_coupled.md explains the whole.
 
-#include "control/arm3_model.hpp"
-#include "control/coupling_uncertainty.hpp"
+#include "control/model/arm3_model.hpp"
+#include "control/model/coupling_uncertainty.hpp"
 #include "control/nnac_controller.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/memory_limit.hpp"

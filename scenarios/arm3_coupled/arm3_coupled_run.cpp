@@ -1,6 +1,6 @@
 #include "scenarios/arm3_coupled/arm3_coupled_run.hpp"
 
-#include "control/coupling_uncertainty.hpp"
+#include "control/model/coupling_uncertainty.hpp"
 #include "control/prefilter.hpp"
 #include "engine/errors.hpp"
 #include "engine/lockstep.hpp"

@@ -4,9 +4,9 @@
 // at dt, while the plant receives tau + d(t) + chi(q, q', tau, eta) with eta of (54)
 // integrated alongside. The controller is told none of d, chi, eta.
 
-#include "control/arm3_model.hpp"
+#include "control/model/arm3_model.hpp"
 #include "control/nnac_controller.hpp"
-#include "engine/frame_recorder.hpp"
+#include "engine/render/frame_recorder.hpp"
 #include "engine/urdf_model.hpp"
 #include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 #include "scenarios/common/config.hpp"

@@ -2,7 +2,7 @@
 // Command-line options every scenario takes for rendering: --frames DIR, --fps, --size WxH,
 // --video FILE.mp4 (CLI11), filling an engine::RenderOptions.
 
-#include "engine/frame_recorder.hpp"
+#include "engine/render/frame_recorder.hpp"
 
 #include <CLI/CLI.hpp>
 

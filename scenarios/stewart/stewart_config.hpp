@@ -10,7 +10,7 @@
 
 #include "control/stewart_computed_torque.hpp"
 #include "control/stewart_controllers.hpp"
-#include "engine/camera.hpp"
+#include "engine/render/camera.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
 #include "scenarios/common/config.hpp"
@@ -42,7 +42,7 @@ struct StewartGainSet {
   Json ac = Json::object();    ///< override of the base ac parameters
 };
 
-/// The end-to-end check that the analytic model (control/stewart_dynamics.hpp), the leg
+/// The end-to-end check that the analytic model (control/model/stewart_dynamics.hpp), the leg
 /// Jacobian and the Bullet plant agree: a computed-torque controller with the exact model
 /// (control/stewart_computed_torque.hpp; NOT from the paper) tracks a smooth trajectory
 /// near home, written to <out>/model_check/ct/. With an exact model the closed loop is the

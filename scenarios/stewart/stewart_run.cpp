@@ -1,8 +1,9 @@
 #include "scenarios/stewart/stewart_run.hpp"
 
 #include "control/stewart_computed_torque.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
 #include "engine/errors.hpp"
 #include "engine/stewart_model.hpp"
 #include "scenarios/common/metrics.hpp"

@@ -5,7 +5,7 @@
 // per gain set. Output layout under --out (docs/stewart.md):
 //   config.json, comparison.json, timing.json, <set>/<run>/{data.csv, summary.json}.
 
-#include "engine/frame_recorder.hpp"
+#include "engine/render/frame_recorder.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/stewart/stewart_config.hpp"
 #include "scenarios/stewart/stewart_recovery.hpp"

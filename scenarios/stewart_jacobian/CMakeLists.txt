@@ -1,6 +1,6 @@
 # stewart_jacobian: prints leg lengths, J_L = dL/dq and cond(J_L) for a Stewart preset and pose as JSON.
 add_executable(stewart_jacobian main.cpp)
-target_link_libraries(stewart_jacobian PRIVATE fbsim_control CLI11::CLI11)
+target_link_libraries(stewart_jacobian PRIVATE fbsim_parsers CLI11::CLI11)
 target_compile_definitions(stewart_jacobian PRIVATE FBSIM_ASSETS_DIR="${FBSIM_ASSETS_DIR}")
 fbsim_target_warnings(stewart_jacobian)
 

@@ -8,8 +8,9 @@
 // Pose: Z is the offset from the neutral height, angles in rad, R = Ry(gamma) Rx(beta) Rz(delta).
 // Exit status as in every binary (scenarios/common/cli.hpp): 0, 1 bad input (message
 // naming it), 2 command-line usage error; no files are written.
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/parsers/stewart_geometry_file.hpp"
+#include "control/model/stewart_kinematics.hpp"
 #include "scenarios/common/cli.hpp"
 
 #include <CLI/CLI.hpp>

@@ -1,7 +1,7 @@
 #pragma once
 // PNG output through libpng: single images and numbered frame sequences.
 
-#include "engine/image.hpp"
+#include "engine/render/image.hpp"
 
 #include <filesystem>
 #include <string>

@@ -1,4 +1,4 @@
-#include "engine/video.hpp"
+#include "engine/render/video.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>

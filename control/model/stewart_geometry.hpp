@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <nlohmann/json_fwd.hpp>
 
 #include <cstdint>
 #include <optional>
@@ -82,11 +81,7 @@ struct StewartGeometry {
   std::optional<Lebret36Parameters> lebret36;  ///< set when the geometry is the Appendix 3-6 platform
 };
 
-/// Limits of the geometry reader and validator (docs/reliability.md, "Parsers").
-/// A geometry file is about 2 kB; larger than this is not a geometry file.
-inline constexpr std::uintmax_t kStewartMaxFileBytes = 1u << 20;  // 1 MiB
-/// Deepest nesting of arrays/objects in a geometry file (the format nests 3 levels).
-inline constexpr int kStewartMaxJsonDepth = 16;
+/// Limits of the geometry validator (docs/reliability.md, "Parsers").
 /// Largest condition number sigma_max / sigma_min of J_L at the home pose q = 0 (J_L mixes
 /// m/m and m/rad columns, so the number is in those units). The presets have 1.90
 /// (mathworks) and 1.93 (lebret36); an exactly singular layout gives 1e15 or more from
@@ -101,30 +96,7 @@ inline constexpr double kStewartJointCoincidenceTolerance = 1e-9;
 /// (paper (3), one leg's part masses; all legs equal).
 Eigen::Vector3d stewartMassParameters(const StewartGeometry& geometry);
 
-/// Loads and validates a geometry file (format: docs/stewart_kinematics.md).
-/// @throws StewartGeometryError naming the file and the field when the file is missing,
-///   a folder, larger than kStewartMaxFileBytes, unreadable, not JSON (nested deeper than
-///   kStewartMaxJsonDepth, a number beyond a double's range), has a missing/unknown/
-///   wrongly typed or sized field, a non-positive mass/length/inertia, inertia violating
-///   the triangle inequality, a COM outside its part, base joints off z = 0, bad leg
-///   limits, home-pose leg lengths outside the limits, or a degenerate layout: joints at
-///   fewer than 3 distinct points or on one line, the same leg twice, or cond(J_L) at the
-///   home pose above kStewartMaxHomeConditionNumber.
-StewartGeometry loadStewartGeometry(const std::string& path);
-
-/// As loadStewartGeometry, from the text of a geometry file; `source` names it.
-StewartGeometry stewartGeometryFromText(const std::string& text, const std::string& source);
-
-/// Same as loadStewartGeometry for already parsed JSON; `source` names it in messages.
-/// @throws StewartGeometryError as loadStewartGeometry.
-StewartGeometry stewartGeometryFromJson(const nlohmann::json& j, const std::string& source);
-
-/// Path of preset `name` inside an assets directory: <assets_dir>/stewart/<name>.json.
-/// @throws StewartGeometryError when the name is empty or contains a path separator or
-///   when the file does not exist.
-std::string stewartPresetPath(const std::string& assets_dir, const std::string& name);
-
-/// Checks a geometry struct built in code (loadStewartGeometry runs the same checks).
+/// Checks a geometry struct built in code (the geometry file reader, control/parsers/stewart_geometry_file.hpp, runs the same checks).
 /// @throws StewartGeometryError naming `source` and the field.
 void validateStewartGeometry(const StewartGeometry& geometry, const std::string& source);
 

@@ -1,9 +1,9 @@
 #pragma once
 // Analytic task-space dynamics of the Stewart platform with leg masses (6-UPS), paper 002
 // eq. (2):  M(q) q'' + C(q, q') q' + G(q) = J_L(q)^T tau,
-// q = [X, Y, Z, beta, gamma, delta] (control/stewart_geometry.hpp), q' = their rates
+// q = [X, Y, Z, beta, gamma, delta] (control/model/stewart_geometry.hpp), q' = their rates
 // (Euler-angle rates: omega_W = E(angles) [beta', gamma', delta']'), tau = the six leg
-// forces along the legs (positive extends), J_L = dL/dq (control/stewart_kinematics.hpp).
+// forces along the legs (positive extends), J_L = dL/dq (control/model/stewart_kinematics.hpp).
 //
 // Model: exactly the rigid bodies that engine/stewart_model.cpp builds in Bullet.
 //   platform        mass m_P, principal inertia along the axes of P, COM at p_PC in P.
@@ -38,16 +38,16 @@
 //      C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) q'_k,
 //      with dM/dq exact (M is templated on the scalar and differentiated with Eigen's
 //      forward-mode AutoDiff), so M' - 2C is skew-symmetric;
-//   4. G(q) = dV/dq = Y(q) phi (control/stewart_gravity.hpp);
+//   4. G(q) = dV/dq = Y(q) phi (control/model/stewart_gravity.hpp);
 //   5. the leg forces enter by virtual work: delta W = tau . delta L = (J_L^T tau) . delta q.
 //
 // Leg frame without trigonometry: with d = R0^T u (u in the R0 frame), Rx(t1) e_y =
 // (0, d_z, -d_y) / sqrt(d_y^2 + d_z^2), Rx(t1) Ry(t2) e_z = d, and the first column is their
 // cross product (the engine's angles t1 = atan2(-d_y, d_z), t2 = asin(d_x) give the same frame).
 
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_gravity.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/model/stewart_gravity.hpp"
+#include "control/model/stewart_kinematics.hpp"
 
 #include <array>
 #include <functional>

@@ -1,4 +1,4 @@
-#include "engine/png_writer.hpp"
+#include "engine/render/png_writer.hpp"
 
 #include <png.h>
 

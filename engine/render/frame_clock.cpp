@@ -1,4 +1,4 @@
-#include "engine/frame_clock.hpp"
+#include "engine/render/frame_clock.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "engine/renderer.hpp"
+#include "engine/render/renderer.hpp"
 
 // OSMesa's GL: the legacy fixed-function pipeline (libOSMesa exports the gl* symbols).
 #include <GL/osmesa.h>

@@ -14,8 +14,8 @@
 // components are torques mapped by E^T). In (2), J = J_L^T, so the leg forces holding
 // the platform still are tau = J_L^-T G.
 
-#include "control/stewart_geometry.hpp"
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_geometry.hpp"
+#include "control/model/stewart_kinematics.hpp"
 
 namespace fbsim::control {
 

@@ -1,4 +1,4 @@
-#include "control/coupling_uncertainty.hpp"
+#include "control/model/coupling_uncertainty.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "control/delay_line.hpp"
+#include "control/model/delay_line.hpp"
 
 #include <algorithm>
 #include <cmath>

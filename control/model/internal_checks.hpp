@@ -2,7 +2,7 @@
 // Small helpers shared by control/'s .cpp files for argument checks and the numbers in
 // their messages. Internal: not part of any public interface.
 
-#include "control/stewart_geometry.hpp"
+#include "control/model/stewart_geometry.hpp"
 
 #include <Eigen/Core>
 

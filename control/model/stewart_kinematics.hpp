@@ -1,9 +1,9 @@
 #pragma once
 // Analytic Stewart platform kinematics in general vector form (any 6-6 or 3-6 geometry):
 // inverse kinematics L(q), the leg-rate Jacobian J_L = dL/dq and forward kinematics by
-// Newton's method. Conventions (frames, pose q, angles): control/stewart_geometry.hpp.
+// Newton's method. Conventions (frames, pose q, angles): control/model/stewart_geometry.hpp.
 
-#include "control/stewart_geometry.hpp"
+#include "control/model/stewart_geometry.hpp"
 
 #include <stdexcept>
 

@@ -3,10 +3,10 @@
 // geometry of a scene: boxes, cylinders, spheres and meshes, lit, over a ground grid.
 // Independent of Bullet: it draws a list of PlacedGeometry seen by a Camera.
 
-#include "engine/camera.hpp"
+#include "engine/render/camera.hpp"
 #include "engine/geometry.hpp"
-#include "engine/image.hpp"
-#include "engine/mesh_loader.hpp"
+#include "engine/render/image.hpp"
+#include "engine/render/mesh_loader.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 

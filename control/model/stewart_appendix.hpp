@@ -1,7 +1,7 @@
 #pragma once
 // The paper's Appendix (A1)-(A25): leg lengths and Jacobian of the 3-6 Stewart platform
 // (Lebret, Liu, Lewis 1993), coded formula by formula, as printed and with the misprints
-// corrected. The general vector form (control/stewart_kinematics.hpp) is the reference.
+// corrected. The general vector form (control/model/stewart_kinematics.hpp) is the reference.
 //
 // Misprints found (by the derivation in docs/stewart_kinematics.md, confirmed by
 // tests/test_stewart_appendix.cpp against the vector form):
@@ -13,7 +13,7 @@
 //           (the printed (A16), (A22) pattern "- ... sin(delta + theta_k)" is right with
 //           theta_2 = pi, but sin(delta + pi) = -sin(delta)).
 
-#include "control/stewart_geometry.hpp"
+#include "control/model/stewart_geometry.hpp"
 
 namespace fbsim::control {
 

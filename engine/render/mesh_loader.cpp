@@ -1,6 +1,6 @@
-#include "engine/mesh_loader.hpp"
+#include "engine/render/mesh_loader.hpp"
 
-#include "engine/urdf_model.hpp"  // xmlNestingDepth
+#include "control/parsers/xml_scan.hpp"
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
@@ -169,7 +169,7 @@ TriangleMesh loadMesh(const std::filesystem::path& path) {
     std::string text(static_cast<std::size_t>(bytes), '\0');
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
     text.resize(static_cast<std::size_t>(in.gcount()));
-    if (xmlNestingDepth(text, kMaxDaeXmlDepth) > kMaxDaeXmlDepth) {
+    if (parsers::xmlNestingDepth(text, kMaxDaeXmlDepth) > kMaxDaeXmlDepth) {
       fail(path, "XML elements nested deeper than " + std::to_string(kMaxDaeXmlDepth) + " levels (the limit for a mesh)");
     }
   }

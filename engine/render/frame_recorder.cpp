@@ -1,6 +1,6 @@
-#include "engine/frame_recorder.hpp"
+#include "engine/render/frame_recorder.hpp"
 
-#include "engine/video.hpp"
+#include "engine/render/video.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "control/arm3_model.hpp"
+#include "control/model/arm3_model.hpp"
 
 #include <Eigen/Cholesky>
 

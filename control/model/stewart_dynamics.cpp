@@ -1,6 +1,6 @@
-#include "control/stewart_dynamics.hpp"
+#include "control/model/stewart_dynamics.hpp"
 
-#include "control/internal_checks.hpp"
+#include "control/model/internal_checks.hpp"
 
 #include <unsupported/Eigen/AutoDiff>
 

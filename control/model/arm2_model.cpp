@@ -1,4 +1,4 @@
-#include "control/arm2_model.hpp"
+#include "control/model/arm2_model.hpp"
 
 #include <cmath>
 #include <stdexcept>

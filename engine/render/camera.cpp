@@ -1,4 +1,4 @@
-#include "engine/camera.hpp"
+#include "engine/render/camera.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-#include "control/stewart_appendix.hpp"
+#include "control/model/stewart_appendix.hpp"
 
 #include <cmath>
 #include <numbers>

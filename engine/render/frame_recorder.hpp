@@ -2,11 +2,11 @@
 // What a scenario needs for --frames/--fps/--size/--video: a renderer, a frame clock,
 // a PNG frame sink and the optional video assembly, in one object.
 
-#include "engine/camera.hpp"
-#include "engine/frame_clock.hpp"
+#include "engine/render/camera.hpp"
+#include "engine/render/frame_clock.hpp"
 #include "engine/geometry.hpp"
-#include "engine/png_writer.hpp"
-#include "engine/renderer.hpp"
+#include "engine/render/png_writer.hpp"
+#include "engine/render/renderer.hpp"
 
 #include <filesystem>
 #include <memory>

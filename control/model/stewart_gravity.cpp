@@ -1,4 +1,4 @@
-#include "control/stewart_gravity.hpp"
+#include "control/model/stewart_gravity.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,6 +1,6 @@
-#include "control/stewart_kinematics.hpp"
+#include "control/model/stewart_kinematics.hpp"
 
-#include "control/internal_checks.hpp"
+#include "control/model/internal_checks.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
