@@ -71,7 +71,8 @@ void BM_Arm2ControllerStep(benchmark::State& state) {
   const Eigen::Vector2d q(1.6, 0.1), qd(0.2, -0.1);
   double t = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl.step(t, q, qd).tau.data());
+    benchmark::DoNotOptimize(ctrl.computeOutput({t, q, qd}).tau.data());
+    ctrl.advance(cfg.dt);
     t = static_cast<double>(ctrl.steps()) * cfg.dt;
   }
   state.SetItemsProcessed(state.iterations());

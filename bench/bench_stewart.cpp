@@ -46,7 +46,7 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   control::TcacParams p;
   p.L_P1.setConstant(1e5);
   p.L_P2.setConstant(1e5);
-  control::TcacController ctrl(p);
+  control::StewartAdaptiveController ctrl(p);
   StewartVector6 qd;
   qd << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0;
   control::StewartKinematicsData kin;
@@ -57,9 +57,10 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
     q_prev = st.q;
     control::computeStewartLegJacobian(g, st.q, kin);
     const auto Y = control::computeStewartGravityRegressor(g, st.q, kin, 9.81);
-    const auto out = ctrl.step(world.time(), wc.dt, {st.q, st.qd, qd, kin.J_L_q, Y});
+    const auto& out = ctrl.computeOutput({world.time(), st.q, st.qdot, qd, kin.J_L_q, Y});
     model.addLegForces(out.tau);
     world.step();
+    ctrl.advance(wc.dt);
     loop = std::max(loop, model.projectLoops(s.projection).position_error_before);
   }
   return loop;

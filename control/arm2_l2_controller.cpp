@@ -76,47 +76,47 @@ void validateArm2L2Params(const Arm2L2Params& p) {
         str(p.k_d1.minCoeff()) + ", 1/(2 gamma^2) = " + str(1.0 / (2.0 * gamma2)));
   }
   if (!std::isfinite(p.thetahat_initial)) throw std::invalid_argument("Arm2L2Params: thetahat_initial must be finite");
-  if (!p.qd_initial.allFinite()) throw std::invalid_argument("Arm2L2Params: qd_initial must be finite");
+  if (!p.qdot_initial.allFinite()) throw std::invalid_argument("Arm2L2Params: qdot_initial must be finite");
   if (p.gradient_theta == Arm2GradientTheta::Oracle && !std::isfinite(p.theta_oracle)) {
     throw std::invalid_argument("Arm2L2Params: gradient_theta = oracle needs a finite theta_oracle (true payload)");
   }
 }
 
 Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qd, double thetahat) {
+                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
   // d/dq_i (1/2 p' M^-1 p) at fixed p = -1/2 q' dM/dq_i q'; M depends on q2 only.
   const Eigen::Matrix2d dM_dq2 = computeArm2MassMatrixDerivativeQ2(model, theta, q);
   Vector5d g;
   g(0) = params.lambda(0) * (q(0) - params.q0(0));
-  g(1) = -0.5 * qd.dot(dM_dq2 * qd) + params.lambda(1) * (q(1) - params.q0(1));
-  g(2) = qd(0);
-  g(3) = qd(1);
+  g(1) = -0.5 * qdot.dot(dM_dq2 * qdot) + params.lambda(1) * (q(1) - params.q0(1));
+  g(2) = qdot(0);
+  g(3) = qdot(1);
   g(4) = params.gamma0 * (thetahat - theta);
   return g;
 }
 
 double computeArm2Hamiltonian(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                              const Eigen::Vector2d& q, const Eigen::Vector2d& qd, double thetahat) {
+                              const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
   const Eigen::Vector2d e = q - params.q0;
   const double dtheta = thetahat - theta;
-  return computeArm2KineticEnergy(model, theta, q, qd) + 0.5 * e.dot(params.lambda.cwiseProduct(e)) +
+  return computeArm2KineticEnergy(model, theta, q, qdot) + 0.5 * e.dot(params.lambda.cwiseProduct(e)) +
          0.5 * params.gamma0 * dtheta * dtheta;
 }
 
 Eigen::Vector2d computeArm2PreFeedbackTorque(const Arm2Model& model, const Arm2L2Params& params,
-                                             const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
-                                             const Eigen::Vector2d& qd_delayed, double thetahat,
+                                             const Eigen::Vector2d& q, const Eigen::Vector2d& qdot,
+                                             const Eigen::Vector2d& qdot_delayed, double thetahat,
                                              double thetahat_delayed) {
   const Eigen::Vector2d Phi = computeArm2GravityRegressor(model, q);
   return computeArm2NominalGravity(model, q) + 0.5 * Phi * thetahat + 0.5 * Phi * thetahat_delayed -
-         params.lambda.cwiseProduct(q - params.q0) - params.k_d.cwiseProduct(qd_delayed) -
-         params.k_d1.cwiseProduct(qd);
+         params.lambda.cwiseProduct(q - params.q0) - params.k_d.cwiseProduct(qdot_delayed) -
+         params.k_d1.cwiseProduct(qdot);
 }
 
 double computeArm2ThetaHatRate(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q,
-                               const Eigen::Vector2d& qd, const Eigen::Vector2d& qd_delayed) {
+                               const Eigen::Vector2d& qdot, const Eigen::Vector2d& qdot_delayed) {
   const Eigen::Vector2d Phi = computeArm2GravityRegressor(model, q);
-  return -0.5 / params.gamma0 * Phi.dot(qd) - 0.5 / params.gamma0 * Phi.dot(qd_delayed);
+  return -0.5 / params.gamma0 * Phi.dot(qdot) - 0.5 / params.gamma0 * Phi.dot(qdot_delayed);
 }
 
 Matrix5d computeArm2JMinusR(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q) {
@@ -160,7 +160,7 @@ Arm2L2Controller::Arm2L2Controller(const Arm2Model& model, const Arm2L2Params& p
     : model_(model),
       params_(validated(model, params)),
       Q_inv_(Matrix5d::Identity()),
-      qd_line_(DelayLine::withConstantHistory(params.qd_initial, params.dt, params.delay)),
+      qdot_line_(DelayLine::withConstantHistory(params.qdot_initial, params.dt, params.delay)),
       thetahat_line_(
           DelayLine::withConstantHistory(Eigen::VectorXd::Constant(1, params.thetahat_initial), params.dt, params.delay)) {
   Q_inv_ = params_.Q.llt().solve(Matrix5d::Identity());
@@ -168,26 +168,35 @@ Arm2L2Controller::Arm2L2Controller(const Arm2Model& model, const Arm2L2Params& p
 }
 
 void Arm2L2Controller::reset() {
-  qd_line_.reset();
+  qdot_line_.reset();
   thetahat_line_.reset();
   thetahat_ = params_.thetahat_initial;
   k_ = 0;
   out_ = Arm2L2Output{};
+  have_output_ = false;
 }
 
-const Arm2L2Output& Arm2L2Controller::step(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& qd) {
+const Arm2L2Output& Arm2L2Controller::computeOutput(const Arm2L2Input& in) {
+  const double t = in.t;
+  const Eigen::Vector2d& q = in.q;
+  const Eigen::Vector2d& qdot = in.qdot;
   const double t_k = static_cast<double>(k_) * params_.dt;
   if (std::abs(t - t_k) > 1e-9 + 1e-9 * std::abs(t)) {
-    throw std::logic_error("Arm2L2Controller::step: expected t = k dt = " + str(t_k) + " (k = " + std::to_string(k_) +
-                           "), got t = " + str(t) + "; the controller runs in lockstep at its dt");
+    throw std::logic_error("Arm2L2Controller::computeOutput: expected t = k dt = " + str(t_k) + " (k = " +
+                           std::to_string(k_) + "), got t = " + str(t) + "; the controller runs in lockstep at its dt");
   }
-  if (!q.allFinite() || !qd.allFinite()) {
-    throw std::invalid_argument("Arm2L2Controller::step: q or q' is not finite at t = " + str(t));
+  if (have_output_) {
+    throw std::logic_error("Arm2L2Controller::computeOutput: called twice for step k = " + std::to_string(k_) +
+                           " (the delay lines record one sample per step; call advance(dt) in between)");
   }
-  scratch2_ = qd;
-  qd_line_.push(scratch2_);
-  qd_line_.delayed(scratch2_);
-  out_.qd_delayed = scratch2_;
+  if (!q.allFinite() || !qdot.allFinite()) {
+    throw std::invalid_argument("Arm2L2Controller::computeOutput: q or q' is not finite at t = " + str(t));
+  }
+  // The delay lines record this step's samples q'(t_k), thetahat(t_k), then give t_k - h.
+  scratch2_ = qdot;
+  qdot_line_.push(scratch2_);
+  qdot_line_.delayed(scratch2_);
+  out_.qdot_delayed = scratch2_;
 
   scratch1_(0) = thetahat_;
   thetahat_line_.push(scratch1_);
@@ -195,11 +204,11 @@ const Arm2L2Output& Arm2L2Controller::step(double t, const Eigen::Vector2d& q, c
   out_.thetahat = thetahat_;
   out_.thetahat_delayed = scratch1_(0);
 
-  out_.tau_pre = computeArm2PreFeedbackTorque(model_, params_, q, qd, out_.qd_delayed, out_.thetahat,
+  out_.tau_pre = computeArm2PreFeedbackTorque(model_, params_, q, qdot, out_.qdot_delayed, out_.thetahat,
                                               out_.thetahat_delayed);
   const double theta_gradient =
       params_.gradient_theta == Arm2GradientTheta::Oracle ? params_.theta_oracle : thetahat_;
-  out_.dHdX = computeArm2HamiltonianGradient(model_, params_, theta_gradient, q, qd, thetahat_);
+  out_.dHdX = computeArm2HamiltonianGradient(model_, params_, theta_gradient, q, qdot, thetahat_);
   out_.z = computeArm2PenaltyOutput(params_, out_.dHdX);
   if (params_.law == Arm2L2Law::Full) {
     out_.u = computeArm2L2Input(model_, params_, Q_inv_, q, out_.dHdX);
@@ -208,10 +217,22 @@ const Arm2L2Output& Arm2L2Controller::step(double t, const Eigen::Vector2d& q, c
   }
   out_.tau = out_.tau_pre + out_.u;
 
-  out_.thetahat_rate = computeArm2ThetaHatRate(model_, params_, q, qd, out_.qd_delayed);
+  out_.thetahat_rate = computeArm2ThetaHatRate(model_, params_, q, qdot, out_.qdot_delayed);
+  have_output_ = true;
+  return out_;
+}
+
+void Arm2L2Controller::advance(double dt) {
+  if (!(dt == params_.dt)) {
+    throw std::invalid_argument("Arm2L2Controller::advance: dt = " + str(dt) + " differs from the controller's dt = " +
+                                str(params_.dt) + " (it runs in lockstep at its dt)");
+  }
+  if (!have_output_) {
+    throw std::logic_error("Arm2L2Controller::advance: computeOutput has not been called since the last advance");
+  }
   thetahat_ += params_.dt * out_.thetahat_rate;  // explicit Euler to t_{k+1}
   ++k_;
-  return out_;
+  have_output_ = false;
 }
 
 }  // namespace fbsim::control

@@ -37,9 +37,10 @@
 // effort is applied at the current step without a further actuator delay.
 //
 // Discretisation: the controller runs at a fixed step dt in lockstep with the plant:
-// step(t_k, q_k, q'_k) with t_k = k dt returns tau_k (held over [t_k, t_{k+1})) and then
-// advances thetahat by explicit Euler, thetahat_{k+1} = thetahat_k + dt thetahat'_k.
+// computeOutput({t_k, q_k, q'_k}) with t_k = k dt returns tau_k (held over [t_k, t_{k+1})), then advance(dt)
+// moves thetahat on by explicit Euler, thetahat_{k+1} = thetahat_k + dt thetahat'_k.
 
+#include "control/controller.hpp"
 #include "control/model/arm2_model.hpp"
 #include "control/model/delay_line.hpp"
 
@@ -83,7 +84,7 @@ struct Arm2L2Params {
   Arm2GradientTheta gradient_theta = Arm2GradientTheta::Estimate;
   double theta_oracle = std::numeric_limits<double>::quiet_NaN();  ///< true m_p, Oracle mode only [kg]
   double thetahat_initial = 0.0;        ///< phi(t) on [-h, 0] for thetahat [kg]               (5.7)
-  Eigen::Vector2d qd_initial{0.0, 0.0}; ///< q'(t) on [-h, 0) (initial function) [rad/s]       (3.4)
+  Eigen::Vector2d qdot_initial{0.0, 0.0}; ///< q'(t) on [-h, 0) (initial function) [rad/s]       (3.4)
 };
 
 /// Checks the parameters: Lambda, K_D, K_D1, Gamma0 > 0; Q symmetric positive definite;
@@ -97,21 +98,21 @@ void validateArm2L2Params(const Arm2L2Params& params);
 /// dH/dX of (5.5) at X = [q, M(q; theta) q', thetahat], with the payload value `theta`
 /// used both in M and in dH/dthetahat (true value or the estimate, see the header).
 Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qd, double thetahat);
+                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat);
 
 /// H of (5.5) [J] at q, q' (p = M(q; theta) q') and thetahat, for payload value theta.
 double computeArm2Hamiltonian(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                              const Eigen::Vector2d& q, const Eigen::Vector2d& qd, double thetahat);
+                              const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat);
 
 /// Pre-feedback torque (5.7) without u [N m].
 Eigen::Vector2d computeArm2PreFeedbackTorque(const Arm2Model& model, const Arm2L2Params& params,
-                                             const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
-                                             const Eigen::Vector2d& qd_delayed, double thetahat,
+                                             const Eigen::Vector2d& q, const Eigen::Vector2d& qdot,
+                                             const Eigen::Vector2d& qdot_delayed, double thetahat,
                                              double thetahat_delayed);
 
 /// Adaptive law (5.6): thetahat' [kg/s].
 double computeArm2ThetaHatRate(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q,
-                               const Eigen::Vector2d& qd, const Eigen::Vector2d& qd_delayed);
+                               const Eigen::Vector2d& qdot, const Eigen::Vector2d& qdot_delayed);
 
 /// J(X) - R(X) of (3.4)/(5.8) (5x5), R with K_D1 in the momentum block.
 Matrix5d computeArm2JMinusR(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q);
@@ -131,7 +132,7 @@ struct Arm2L2Output {
   Eigen::Vector2d tau = Eigen::Vector2d::Zero();         ///< effort applied over [t_k, t_k + dt) [N m]
   Eigen::Vector2d tau_pre = Eigen::Vector2d::Zero();     ///< pre-feedback part (5.7) [N m]
   Eigen::Vector2d u = Eigen::Vector2d::Zero();           ///< L2 part (4.7) (zero for PreFeedback) [N m]
-  Eigen::Vector2d qd_delayed = Eigen::Vector2d::Zero();  ///< q'(t_k - h) [rad/s]
+  Eigen::Vector2d qdot_delayed = Eigen::Vector2d::Zero();  ///< q'(t_k - h) [rad/s]
   double thetahat = 0.0;                                 ///< thetahat(t_k) [kg]
   double thetahat_delayed = 0.0;                         ///< thetahat(t_k - h) [kg]
   double thetahat_rate = 0.0;                            ///< (5.6) at t_k [kg/s]
@@ -139,17 +140,35 @@ struct Arm2L2Output {
   Eigen::Vector2d z = Eigen::Vector2d::Zero();           ///< penalty output h q'(t_k)
 };
 
-/// The controller as a unit: inputs (t_k, q_k, q'_k), output Arm2L2Output, state
-/// thetahat and the two delay lines (q' and thetahat).
+/// Measurements of one control step.
+struct Arm2L2Input {
+  double t = 0.0;                                   ///< t_k = k dt [s]
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();      ///< joint angles q(t_k) [rad]
+  Eigen::Vector2d qdot = Eigen::Vector2d::Zero();   ///< joint rates q'(t_k) [rad/s]
+};
+
+/// The controller as a unit (control/controller.hpp): input (t_k, q_k, q'_k), output
+/// Arm2L2Output, state thetahat and the two delay lines (q' and thetahat).
 class Arm2L2Controller {
  public:
+  using Input = Arm2L2Input;
+  using Output = Arm2L2Output;
+
   /// @throws std::invalid_argument from validateArm2Model / validateArm2L2Params.
   Arm2L2Controller(const Arm2Model& model, const Arm2L2Params& params);
 
-  /// One lockstep control step at t = t_k = k dt (k = number of previous steps).
+  /// The law at t = t_k = k dt (k = number of previous steps): tau_k, held over
+  /// [t_k, t_{k+1}). The delay lines record this step's samples q'(t_k) and thetahat(t_k)
+  /// here (once per step), which is the only state it changes.
   /// @throws std::logic_error if t is not k dt (within 1e-9 s + 1e-9 |t|): the delay lines
-  ///         assume lockstep sampling; std::invalid_argument on non-finite q or q'.
-  const Arm2L2Output& step(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& qd);
+  ///         assume lockstep sampling, or if called twice without advance;
+  ///         std::invalid_argument on non-finite q or q'.
+  const Output& computeOutput(const Input& in);
+  /// thetahat_{k+1} = thetahat_k + dt thetahat'_k (explicit Euler), k -> k + 1.
+  /// @throws std::invalid_argument if dt is not the controller's dt; std::logic_error if
+  ///         computeOutput has not been called since the last advance.
+  void advance(double dt);
+  [[nodiscard]] const Output& output() const { return out_; }
 
   /// Back to t = 0 with thetahat = phi.
   void reset();
@@ -164,13 +183,16 @@ class Arm2L2Controller {
   Arm2Model model_;
   Arm2L2Params params_;
   Matrix5d Q_inv_;
-  DelayLine qd_line_;
+  DelayLine qdot_line_;
   DelayLine thetahat_line_;
   double thetahat_ = 0.0;
   std::int64_t k_ = 0;
   Arm2L2Output out_;
+  bool have_output_ = false;
   Eigen::VectorXd scratch2_ = Eigen::VectorXd::Zero(2);
   Eigen::VectorXd scratch1_ = Eigen::VectorXd::Zero(1);
 };
+
+static_assert(Controller<Arm2L2Controller>);
 
 }  // namespace fbsim::control

@@ -224,22 +224,22 @@ double computeAuxiliarySignalRate(double gamma0, double r, double rho) { return 
 
 void computeNnacOutput(const NnacModel& model, const NnacState& state, const NnacInput& input, NnacOutput& out) {
   requireFiniteVector(input.q, "q");
-  requireFiniteVector(input.qd, "qd");
+  requireFiniteVector(input.qdot, "qdot");
   requireFiniteVector(input.yd, "yd");
   requireFiniteVector(input.yd_dot, "yd_dot");
   requireFiniteVector(input.yd_ddot, "yd_ddot");
   const NnacParameters& p = model.params;
   const NnacStructure& s = model.structure;
 
-  computeArm3Dynamics(model.arm, input.q, input.qd, out.dyn);
+  computeArm3Dynamics(model.arm, input.q, input.qdot, out.dyn);
   const Eigen::Matrix3d& H = out.dyn.H;  // g^-1
   const Eigen::Matrix3d& g = out.dyn.g;
 
   out.e1 = input.q - input.yd;
   out.x2c = computeVirtualControl(p.k0, p.k1, state.e1_integral, out.e1, input.yd_dot);
-  out.e2 = input.qd - out.x2c;
-  out.x2c_dot = computeVirtualControlRate(p.k0, p.k1, out.e1, input.qd - input.yd_dot, input.yd_ddot);
-  out.rho = input.q.squaredNorm() + input.qd.squaredNorm();
+  out.e2 = input.qdot - out.x2c;
+  out.x2c_dot = computeVirtualControlRate(p.k0, p.k1, out.e1, input.qdot - input.yd_dot, input.yd_ddot);
+  out.rho = input.q.squaredNorm() + input.qdot.squaredNorm();
 
   out.phi_d = computePhiD(g, out.e2, p.eps_d);
   out.phi_rho = s.phi_rho ? computePhiRho(out.rho, out.e2, p.eps_rho, p.Gamma_r) : Eigen::Vector3d::Zero();
@@ -247,7 +247,7 @@ void computeNnacOutput(const NnacModel& model, const NnacState& state, const Nna
     Eigen::VectorXd z(model.rbf.inputSize());
     z.segment<3>(0) = out.e2;
     z.segment<3>(3) = input.q;
-    z.segment<3>(6) = input.qd;
+    z.segment<3>(6) = input.qdot;
     if (s.r_in_network) {
       z(9) = state.r;
     }
@@ -309,6 +309,12 @@ const NnacOutput& Arm3Controller::computeOutput(const NnacInput& input) {
   computeNnacOutput(model_, state_, input, out_);
   have_output_ = true;
   return out_;
+}
+
+void Arm3Controller::reset() {
+  state_ = makeInitialNnacState(model_);
+  out_ = NnacOutput{};
+  have_output_ = false;
 }
 
 void Arm3Controller::advance(double dt) {

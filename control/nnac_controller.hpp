@@ -37,6 +37,7 @@
 // varthetahat (27c) (for the input-related part p_tau tau, (23), (43)). Which terms each
 // controller keeps is decided in exactly one place, structureOf() in nnac_controller.cpp.
 
+#include "control/controller.hpp"
 #include "control/model/arm3_model.hpp"
 #include "control/rbf_network.hpp"
 
@@ -128,7 +129,7 @@ NnacState makeInitialNnacState(const NnacModel& model);
 /// Measurements and reference at time t.
 struct NnacInput {
   double t = 0.0;
-  Eigen::Vector3d q = Eigen::Vector3d::Zero(), qd = Eigen::Vector3d::Zero();  ///< measured [rad], [rad/s]
+  Eigen::Vector3d q = Eigen::Vector3d::Zero(), qdot = Eigen::Vector3d::Zero();  ///< measured q [rad], q' [rad/s]
   Eigen::Vector3d yd = Eigen::Vector3d::Zero(), yd_dot = Eigen::Vector3d::Zero(), yd_ddot = Eigen::Vector3d::Zero();
 };
 
@@ -201,6 +202,9 @@ double computeAuxiliarySignalRate(double gamma0, double r, double rho);
 /// Wires model and state for a lockstep loop: computeOutput at t_k, then advance(dt).
 class Arm3Controller {
  public:
+  using Input = NnacInput;
+  using Output = NnacOutput;
+
   explicit Arm3Controller(NnacModel model);
 
   /// Evaluates the law at the current state (see computeNnacOutput).
@@ -208,6 +212,8 @@ class Arm3Controller {
   /// Advances the state by dt from the last output. @throws std::logic_error if
   /// computeOutput has not been called since the last advance.
   void advance(double dt);
+  /// Back to the initial state of the model (makeInitialNnacState).
+  void reset();
 
   [[nodiscard]] const NnacModel& model() const { return model_; }
   [[nodiscard]] const NnacState& state() const { return state_; }
@@ -219,5 +225,7 @@ class Arm3Controller {
   NnacOutput out_;
   bool have_output_ = false;
 };
+
+static_assert(Controller<Arm3Controller>);
 
 }  // namespace fbsim::control

@@ -22,7 +22,7 @@ using internal::checkFiniteEntries;
 using internal::checkStepArguments;
 
 constexpr const char* kParamsOwner = "StewartComputedTorqueParams";
-constexpr const char* kStepWho = "StewartComputedTorqueController::step";
+constexpr const char* kStepWho = "StewartComputedTorqueController::computeOutput";
 
 void checkDesired(const StewartDesiredMotion& d, const std::string& name) {
   const std::string w(kStepWho);
@@ -113,6 +113,8 @@ void StewartComputedTorqueController::reset() {
   state_.phihat_raw_min = phi_model_;
   state_.phihat_raw_max = phi_model_;
   terms_ = StewartComputedTorqueTerms{};
+  out_ = StewartControllerOutput{};
+  have_output_ = false;
 }
 
 void StewartComputedTorqueController::setDesiredTrajectory(StewartDesiredTrajectory trajectory) {
@@ -123,24 +125,23 @@ void StewartComputedTorqueController::setDesiredTrajectory(StewartDesiredTraject
   trajectory_ = std::move(trajectory);
 }
 
-StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
-                                                              const StewartControllerInput& in) {
-  checkStepArguments(kStepWho, t, dt, in);
+const StewartControllerOutput& StewartComputedTorqueController::computeOutput(const StewartControllerInput& in) {
+  checkStepArguments(kStepWho, in);
   StewartDesiredMotion desired;
   if (trajectory_) {
-    desired = trajectory_(t);
-    checkDesired(desired, "desired trajectory at t = " + std::to_string(t) + ":");
+    desired = trajectory_(in.t);
+    checkDesired(desired, "desired trajectory at t = " + std::to_string(in.t) + ":");
   } else {
-    desired.q = in.qd;  // set point: q_des' = q_des'' = 0
+    desired.q = in.q_des;  // set point: q_des' = q_des'' = 0
   }
-  return step(t, dt, in, desired);
+  return computeOutput(in, desired);
 }
 
-StewartControllerOutput StewartComputedTorqueController::step(double t, double dt,
-                                                              const StewartControllerInput& in,
-                                                              const StewartDesiredMotion& desired) {
-  checkStepArguments(kStepWho, t, dt, in);
+const StewartControllerOutput& StewartComputedTorqueController::computeOutput(const StewartControllerInput& in,
+                                                                             const StewartDesiredMotion& desired) {
+  checkStepArguments(kStepWho, in);
   checkDesired(desired, "desired");
+  have_output_ = false;
 
   StewartComputedTorqueTerms terms;
   terms.desired = desired;
@@ -157,50 +158,39 @@ StewartControllerOutput StewartComputedTorqueController::step(double t, double d
   out.F_P2 = -(M * desired.qddot + terms.model.C * in.qdot);
   out.F = M * terms.v + terms.model.C * in.qdot + terms.model.G;
 
-  // tau = J_L^{-T} F, refused near a singular J_L (same threshold and measure as TCAC).
-  out.condition_number_J_L = computeConditionNumber(in.J_L_q);
-  const double max_cond = params_.actuator.max_condition_number;
-  if (!std::isfinite(out.condition_number_J_L) || out.condition_number_J_L > max_cond) {
-    const double rcond = std::isfinite(out.condition_number_J_L) ? 1.0 / out.condition_number_J_L : 0.0;
+  // tau = J_L^{-T} F and the per-leg clamp, as TCAC/AC; refused near a singular J_L (same
+  // threshold and measure), reported as the model's singularity error.
+  try {
+    computeActuatorStage(in.J_L_q, params_.actuator, out);
+  } catch (const std::domain_error&) {
+    const double cond = out.condition_number_J_L;
+    const double rcond = std::isfinite(cond) ? 1.0 / cond : 0.0;
     throw StewartSingularityError(std::string(kStepWho) + ": the leg Jacobian J_L_q is singular or "
-                                  "ill-conditioned (cond = " + std::to_string(out.condition_number_J_L) +
+                                  "ill-conditioned (cond = " + std::to_string(cond) +
                                   ", rcond = " + std::to_string(rcond) + " < 1 / actuator.max_condition_number = " +
-                                  std::to_string(1.0 / max_cond) +
+                                  std::to_string(1.0 / params_.actuator.max_condition_number) +
                                   "); tau = J_L^{-T} F is not defined at this configuration");
   }
-  const Eigen::PartialPivLU<StewartMatrix6> lu(in.J_L_q.transpose());
-  out.tau_unsaturated = lu.solve(out.F);
-
-  // Per-leg saturation, as TCAC/AC.
-  out.tau = out.tau_unsaturated;
-  out.n_saturated = 0;
-  const StewartActuatorParams& act = params_.actuator;
-  for (int i = 0; i < 6; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    out.saturated[ui] = false;
-    if (act.saturate && std::abs(out.tau_unsaturated[i]) > act.tau_max) {
-      out.tau[i] = std::clamp(out.tau_unsaturated[i], -act.tau_max, act.tau_max);
-      out.saturated[ui] = true;
-      ++out.n_saturated;
-    }
-  }
-  out.F_applied = in.J_L_q.transpose() * out.tau;
   out.phihat = phi_model_;
   out.omega.setZero();
   out.phihat_dot.setZero();
 
-  // Statistics (only after everything that can throw).
-  for (int i = 0; i < 6; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    if (out.saturated[ui]) ++state_.saturation_count[ui];
-  }
-  if (out.n_saturated > 0) ++state_.steps_with_saturation;
-  state_.max_abs_tau_unsaturated =
-      std::max(state_.max_abs_tau_unsaturated, out.tau_unsaturated.cwiseAbs().maxCoeff());
-  ++state_.steps;
-  state_.last_t = t;
+  out_ = out;
+  t_ = in.t;
   terms_ = std::move(terms);
-  return out;
+  have_output_ = true;
+  return out_;
+}
+
+void StewartComputedTorqueController::advance(double dt) {
+  internal::checkTimeStep("StewartComputedTorqueController::advance", dt);
+  if (!have_output_) {
+    throw std::logic_error(
+        "StewartComputedTorqueController::advance: computeOutput has not been called since the last advance");
+  }
+  // The law has no internal dynamics: the step only counts (saturation, steps).
+  recordActuatorStatistics(out_, t_, state_);
+  have_output_ = false;
 }
 
 // ---- JSON ----------------------------------------------------------------------------------

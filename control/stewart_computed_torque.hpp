@@ -34,13 +34,13 @@
 //   - J_L: the input's J_L_q (the measured / plant-side Jacobian, as for TCAC), used for
 //     the solve, the condition number and F_applied. The model's J_L at q is reported in
 //     lastTerms().model.J_L for comparison.
-//   - q_des, q_des', q_des'': by default the set point in.qd with q_des' = q_des'' = 0 (the
+//   - q_des, q_des', q_des'': by default the set point in.q_des with q_des' = q_des'' = 0 (the
 //     paper's task); a desired trajectory can be set (setDesiredTrajectory) or passed to the
-//     second step() overload, for tracking.
+//     second computeOutput() overload, for tracking.
 //
-// Singular J_L: when cond(J_L_q) > actuator.max_condition_number (rcond < 1/that), step()
+// Singular J_L: when cond(J_L_q) > actuator.max_condition_number (rcond < 1/that), computeOutput()
 // throws StewartSingularityError, the same threshold and the same condition number
-// (computeConditionNumber) as TcacController. NOTE: TcacController throws std::domain_error
+// (computeConditionNumber) as the adaptive controllers. NOTE: StewartAdaptiveController throws std::domain_error
 // there; this controller throws StewartSingularityError (a std::runtime_error), so a caller
 // that catches std::domain_error for TCAC must catch StewartSingularityError too. The model's
 // own singularities (|cos beta| tiny, universal-joint gimbal lock) also surface as
@@ -119,23 +119,31 @@ class StewartComputedTorqueController {
   StewartComputedTorqueController(StewartComputedTorqueParams params, StewartGeometry model,
                                   StewartDynamicsOptions options = {});
 
-  /// One control step at time t with the set point in.qd (q_des' = q_des'' = 0), or, when a
-  /// trajectory is set, with trajectory(t) (in.qd is then ignored). The law has no internal
-  /// dynamics: dt is checked (finite, > 0) for the common interface and otherwise unused.
-  /// @throws std::invalid_argument if t, dt or an input is not finite (naming it), or the
+  using Input = StewartControllerInput;
+  using Output = StewartControllerOutput;
+
+  /// The law at in.t with the set point in.q_des (q_des' = q_des'' = 0), or, when a
+  /// trajectory is set, with trajectory(in.t) (in.q_des is then ignored). Changes no state.
+  /// @throws std::invalid_argument if t or an input is not finite (naming it), or the
   ///         trajectory returns a non-finite value;
   ///         StewartSingularityError if cond(in.J_L_q) > params.actuator.max_condition_number,
   ///         or from computeStewartDynamics at a model singularity.
-  StewartControllerOutput step(double t, double dt, const StewartControllerInput& in);
+  const Output& computeOutput(const Input& in);
 
-  /// As above with an explicit desired motion (in.qd and any set trajectory are ignored).
-  StewartControllerOutput step(double t, double dt, const StewartControllerInput& in,
-                               const StewartDesiredMotion& desired);
+  /// As above with an explicit desired motion (in.q_des and any set trajectory are ignored).
+  const Output& computeOutput(const Input& in, const StewartDesiredMotion& desired);
 
-  /// Use trajectory(t) as the reference in step(t, dt, in). @throws std::invalid_argument
+  /// The law has no internal dynamics: counts the step's saturation (statistics).
+  /// @throws std::invalid_argument if dt is not finite and > 0; std::logic_error if
+  ///         computeOutput has not been called since the last advance.
+  void advance(double dt);
+
+  [[nodiscard]] const Output& output() const { return out_; }
+
+  /// Use trajectory(t) as the reference in computeOutput(in). @throws std::invalid_argument
   /// if the function is empty.
   void setDesiredTrajectory(StewartDesiredTrajectory trajectory);
-  /// Back to the set point in.qd.
+  /// Back to the set point in.q_des.
   void clearDesiredTrajectory() { trajectory_ = nullptr; }
   bool hasDesiredTrajectory() const { return static_cast<bool>(trajectory_); }
 
@@ -156,7 +164,12 @@ class StewartComputedTorqueController {
   StewartDesiredTrajectory trajectory_;
   StewartControllerState state_;
   StewartComputedTorqueTerms terms_;
+  StewartControllerOutput out_;
+  double t_ = 0.0;
+  bool have_output_ = false;
 };
+
+static_assert(Controller<StewartComputedTorqueController>);
 
 // ---- JSON (nlohmann), as TcacParams: to_json writes every field; from_json overrides only
 // the keys present ("K_P", "K_D": a number s -> s I or an array of 6; "actuator": an object

@@ -27,45 +27,31 @@ using internal::checkStepArguments;
 StewartVector6 solveLegForces(const StewartMatrix6& J_L_q, const StewartVector6& F, double cond,
                               double max_condition_number);
 
-// Shared tail of both controllers: F -> tau (J_L^{-T}), clamp, statistics, adaptive step.
-void finishStep(double t, double dt, const StewartControllerInput& in,
-                const StewartVector6& tanh_for_adaptation,
-                const StewartAdaptiveLawParams& adaptation, const StewartActuatorParams& actuator,
-                StewartControllerState& state, StewartControllerOutput& out) {
-  out.condition_number_J_L = computeConditionNumber(in.J_L_q);
-  out.tau_unsaturated =
-      solveLegForces(in.J_L_q, out.F, out.condition_number_J_L, actuator.max_condition_number);
-  out.tau = out.tau_unsaturated;
-  out.n_saturated = 0;
-  for (int i = 0; i < 6; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    out.saturated[ui] = false;
-    if (actuator.saturate && std::abs(out.tau_unsaturated[i]) > actuator.tau_max) {
-      out.tau[i] = std::clamp(out.tau_unsaturated[i], -actuator.tau_max, actuator.tau_max);
-      out.saturated[ui] = true;
-      ++out.n_saturated;
-      ++state.saturation_count[ui];
-    }
-  }
-  out.F_applied = in.J_L_q.transpose() * out.tau;
-  if (out.n_saturated > 0) {
-    ++state.steps_with_saturation;
-  }
-  state.max_abs_tau_unsaturated =
-      std::max(state.max_abs_tau_unsaturated, out.tau_unsaturated.cwiseAbs().maxCoeff());
-
-  // Adaptive law (19)-(21): Omega from the measurements at t, explicit Euler over dt, clamp.
+// The adaptive law's half of a step, after the law's F: Omega (20) and proj{Omega} (21) at
+// the current estimate, and which parameters the projection freezes.
+void computeAdaptation(const StewartControllerInput& in, const StewartVector6& tanh_for_adaptation,
+                       const StewartAdaptiveLawParams& adaptation, const StewartControllerState& state,
+                       StewartControllerOutput& out) {
   out.phihat = state.phihat;
   out.omega = computeAdaptationSignal(in.Y_q, in.qdot, tanh_for_adaptation, adaptation);
+  out.phihat_dot = computeProjectedRate(state.phihat, out.omega, adaptation.box());
+  for (int i = 0; i < 3; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    out.projection_froze[ui] = out.phihat_dot[i] != out.omega[i];
+    out.projection_clamped[ui] = false;
+  }
+}
+
+// Explicit Euler on (19)-(21) over dt with the clamp, and the projection statistics.
+void advanceAdaptation(double t, double dt, const StewartAdaptiveLawParams& adaptation,
+                       StewartControllerState& state, StewartControllerOutput& out) {
   const ParameterBox box = adaptation.box();
-  out.phihat_dot = computeProjectedRate(state.phihat, out.omega, box);
   const StewartParamVector next = stepProjectedEuler(state.phihat, out.omega, box, dt);
 
   // Projection statistics (observe only; `next` is what stepProjectedEuler returned).
   const StewartParamVector euler = state.phihat + dt * out.phihat_dot;  // before the clamp
   for (int i = 0; i < 3; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    out.projection_froze[ui] = out.phihat_dot[i] != out.omega[i];
     out.projection_clamped[ui] = euler[i] < adaptation.phi_lo[i] || euler[i] > adaptation.phi_hi[i];
     if (out.projection_froze[ui]) ++state.projection_freeze_count[ui];
     if (out.projection_clamped[ui]) ++state.projection_clamp_count[ui];
@@ -80,9 +66,6 @@ void finishStep(double t, double dt, const StewartControllerInput& in,
   state.phihat_raw_min = state.phihat_raw_min.cwiseMin(state.phihat_raw);
   state.phihat_raw_max = state.phihat_raw_max.cwiseMax(state.phihat_raw);
   state.phihat = next;
-
-  ++state.steps;
-  state.last_t = t;
 }
 
 void resetState(const StewartAdaptiveLawParams& adaptation, StewartControllerState& state) {
@@ -292,6 +275,14 @@ double computeTauBound39(const AcParams& params, double zeta_J, double zeta_Y) {
   return zeta_J * (gravity + params.L_P.maxCoeff() + params.L_D.maxCoeff());
 }
 
+double computeTauBound39(const StewartLawGains& gains, double zeta_J, double zeta_Y) {
+  const double gravity = boundPrefactor(gains.adaptation, zeta_J, zeta_Y);
+  if (gains.structure == StewartLawStructure::kAc) {
+    return zeta_J * (gravity + gains.L_P1.maxCoeff() + gains.L_D.maxCoeff());
+  }
+  return zeta_J * (gravity + gains.L_P1.maxCoeff() + gains.L_P2.maxCoeff() + gains.L_D.maxCoeff());
+}
+
 Theorem1Conditions evaluateTheorem1Conditions(const TcacParams& params, double m_bar) {
   params.validate();
   if (!std::isfinite(m_bar) || !(m_bar > 0.0)) {
@@ -309,52 +300,127 @@ Theorem1Conditions evaluateTheorem1Conditions(const TcacParams& params, double m
   return c;
 }
 
-// ---- controllers ----------------------------------------------------------------------------
+// ---- the output stage -----------------------------------------------------------------------
 
-TcacController::TcacController(TcacParams params) : params_(std::move(params)) {
-  params_.validate();
-  resetState(params_.adaptation, state_);
+void computeActuatorStage(const StewartMatrix6& J_L_q, const StewartActuatorParams& actuator,
+                          StewartControllerOutput& out) {
+  out.condition_number_J_L = computeConditionNumber(J_L_q);
+  out.tau_unsaturated = solveLegForces(J_L_q, out.F, out.condition_number_J_L, actuator.max_condition_number);
+  out.tau = out.tau_unsaturated;
+  out.n_saturated = 0;
+  for (int i = 0; i < 6; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    out.saturated[ui] = false;
+    if (actuator.saturate && std::abs(out.tau_unsaturated[i]) > actuator.tau_max) {
+      out.tau[i] = std::clamp(out.tau_unsaturated[i], -actuator.tau_max, actuator.tau_max);
+      out.saturated[ui] = true;
+      ++out.n_saturated;
+    }
+  }
+  out.F_applied = J_L_q.transpose() * out.tau;
 }
 
-void TcacController::reset() { resetState(params_.adaptation, state_); }
+void recordActuatorStatistics(const StewartControllerOutput& out, double t, StewartControllerState& state) {
+  for (int i = 0; i < 6; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (out.saturated[ui]) ++state.saturation_count[ui];
+  }
+  if (out.n_saturated > 0) ++state.steps_with_saturation;
+  state.max_abs_tau_unsaturated = std::max(state.max_abs_tau_unsaturated, out.tau_unsaturated.cwiseAbs().maxCoeff());
+  ++state.steps;
+  state.last_t = t;
+}
 
-StewartControllerOutput TcacController::step(double t, double dt, const StewartControllerInput& in) {
-  checkStepArguments("TcacController::step", t, dt, in);
-  StewartControllerOutput out;
-  const StewartVector6 dq = in.q - in.qd;  // (16)
-  const StewartVector6 T1 = computeTanh(params_.K_P1.cwiseProduct(dq));
-  const StewartVector6 T2 = computeTanh(params_.K_P2.cwiseProduct(computeSig(dq, params_.alpha)));
-  const StewartVector6 TD = computeTanh(params_.K_D.cwiseProduct(in.qdot));
+// ---- the adaptive controllers ---------------------------------------------------------------
+
+StewartLawGains lawGainsOf(const TcacParams& params) {
+  params.validate();
+  StewartLawGains g;
+  g.structure = StewartLawStructure::kTcac;
+  g.L_P1 = params.L_P1;
+  g.L_P2 = params.L_P2;
+  g.L_D = params.L_D;
+  g.K_P1 = params.K_P1;
+  g.K_P2 = params.K_P2;
+  g.K_D = params.K_D;
+  g.alpha = params.alpha;
+  g.adaptation = params.adaptation;
+  g.actuator = params.actuator;
+  return g;
+}
+
+StewartLawGains lawGainsOf(const AcParams& params) {
+  params.validate();
+  StewartLawGains g;
+  g.structure = StewartLawStructure::kAc;
+  g.L_P1 = params.L_P;
+  g.L_P2.setZero();
+  g.L_D = params.L_D;
+  g.K_P1.setOnes();
+  g.K_P2.setOnes();
+  g.K_D.setOnes();
+  g.alpha = 1.0;
+  g.adaptation = params.adaptation;
+  g.actuator = params.actuator;
+  return g;
+}
+
+StewartAdaptiveController::StewartAdaptiveController(const TcacParams& params) : gains_(lawGainsOf(params)) {
+  reset();
+}
+
+StewartAdaptiveController::StewartAdaptiveController(const AcParams& params) : gains_(lawGainsOf(params)) {
+  reset();
+}
+
+void StewartAdaptiveController::reset() {
+  resetState(gains_.adaptation, state_);
+  out_ = Output{};
+  have_output_ = false;
+}
+
+const StewartControllerOutput& StewartAdaptiveController::computeOutput(const StewartControllerInput& in) {
+  const bool tcac = gains_.structure == StewartLawStructure::kTcac;
+  checkStepArguments(tcac ? "TCAC computeOutput" : "AC computeOutput", in);
+  have_output_ = false;
+  Output out;
+  const StewartVector6 dq = in.q - in.q_des;  // (16)
+  StewartVector6 T1, TD;
+  if (tcac) {
+    T1 = computeTanh(gains_.K_P1.cwiseProduct(dq));
+    TD = computeTanh(gains_.K_D.cwiseProduct(in.qdot));
+  } else {  // (22): K_P1 = K_D = I
+    T1 = computeTanh(dq);
+    TD = computeTanh(in.qdot);
+  }
   out.F_gravity = in.Y_q * state_.phihat;
-  out.F_P1 = params_.L_P1.cwiseProduct(T1);
-  out.F_P2 = params_.L_P2.cwiseProduct(T2);
-  out.F_D = params_.L_D.cwiseProduct(TD);
-  out.F = out.F_gravity - out.F_P1 - out.F_P2 - out.F_D;  // bracket of (17)
-  finishStep(t, dt, in, T1, params_.adaptation, params_.actuator, state_, out);
-  return out;
+  out.F_P1 = gains_.L_P1.cwiseProduct(T1);
+  out.F_D = gains_.L_D.cwiseProduct(TD);
+  if (tcac) {
+    const StewartVector6 T2 = computeTanh(gains_.K_P2.cwiseProduct(computeSig(dq, gains_.alpha)));
+    out.F_P2 = gains_.L_P2.cwiseProduct(T2);
+    out.F = out.F_gravity - out.F_P1 - out.F_P2 - out.F_D;  // bracket of (17)
+  } else {
+    out.F_P2.setZero();
+    out.F = out.F_gravity - out.F_P1 - out.F_D;  // (22)
+  }
+  computeActuatorStage(in.J_L_q, gains_.actuator, out);
+  // Adaptive law: (20) with T1 (AC: K_P1 = I, Remark 4, with Table 1's AC Gamma and eps).
+  computeAdaptation(in, T1, gains_.adaptation, state_, out);
+  out_ = out;
+  t_ = in.t;
+  have_output_ = true;
+  return out_;
 }
 
-AcController::AcController(AcParams params) : params_(std::move(params)) {
-  params_.validate();
-  resetState(params_.adaptation, state_);
-}
-
-void AcController::reset() { resetState(params_.adaptation, state_); }
-
-StewartControllerOutput AcController::step(double t, double dt, const StewartControllerInput& in) {
-  checkStepArguments("AcController::step", t, dt, in);
-  StewartControllerOutput out;
-  const StewartVector6 dq = in.q - in.qd;  // (16)
-  const StewartVector6 T = computeTanh(dq);
-  const StewartVector6 TD = computeTanh(in.qdot);
-  out.F_gravity = in.Y_q * state_.phihat;
-  out.F_P1 = params_.L_P.cwiseProduct(T);
-  out.F_P2.setZero();
-  out.F_D = params_.L_D.cwiseProduct(TD);
-  out.F = out.F_gravity - out.F_P1 - out.F_D;  // (22)
-  // Adaptive law: (20) with K_P1 = I (Remark 4), Table 1's AC Gamma and eps.
-  finishStep(t, dt, in, T, params_.adaptation, params_.actuator, state_, out);
-  return out;
+void StewartAdaptiveController::advance(double dt) {
+  internal::checkTimeStep(gains_.structure == StewartLawStructure::kTcac ? "TCAC advance" : "AC advance", dt);
+  if (!have_output_) {
+    throw std::logic_error("StewartAdaptiveController::advance: computeOutput has not been called since the last advance");
+  }
+  recordActuatorStatistics(out_, t_, state_);
+  advanceAdaptation(t_, dt, gains_.adaptation, state_, out_);
+  have_output_ = false;
 }
 
 // ---- JSON ------------------------------------------------------------------------------------

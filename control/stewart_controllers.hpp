@@ -19,7 +19,7 @@
 //
 // TCAC, (17):
 //   F = Y phihat - L_P1 Tanh(K_P1 dq) - L_P2 Tanh(K_P2 sig(dq)^alpha) - L_D Tanh(K_D q'),
-//   dq = q - qd (16).
+//   dq = q - q_d (16) (q_des in the code).
 // AC baseline, (22) (Zergeroglu, Dixon, Behal, Dawson 2000, written for a serial arm; the
 // paper runs it through the same J^{-1}):
 //   F = Y phihat - L_P Tanh(dq) - L_D Tanh(q').
@@ -69,6 +69,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
+#include "control/controller.hpp"
 #include "control/projection.hpp"
 
 namespace fbsim::control {
@@ -145,11 +146,12 @@ struct AcParams {
   void validate() const;
 };
 
-/// Measurements and references for one control step.
+/// Measurements and reference for one control step at time t.
 struct StewartControllerInput {
+  double t = 0.0;                                ///< [s] time of the step t_k
   StewartVector6 q = StewartVector6::Zero();     ///< [X Y Z beta gamma delta], m and rad
   StewartVector6 qdot = StewartVector6::Zero();  ///< q' (Euler-angle rates), m/s and rad/s
-  StewartVector6 qd = StewartVector6::Zero();    ///< set point q_d, m and rad
+  StewartVector6 q_des = StewartVector6::Zero(); ///< set point q_d of (16), m and rad
   StewartMatrix6 J_L_q = StewartMatrix6::Identity();  ///< dL/dq at q (rows: legs), J = J_L^T
   StewartRegressor Y_q = StewartRegressor::Zero();    ///< gravity regressor at q, G = Y phi
 };
@@ -171,7 +173,8 @@ struct StewartControllerOutput {
   StewartParamVector omega = StewartParamVector::Zero();       ///< Omega (20) at this step
   StewartParamVector phihat_dot = StewartParamVector::Zero();  ///< proj{Omega} (21)
   /// Projection (21) acted on parameter i this step: froze it (at a bound, Omega_i outward,
-  /// proj{Omega_i} = 0 != Omega_i) or clamped its Euler step back onto the bound.
+  /// proj{Omega_i} = 0 != Omega_i; known after computeOutput) or clamped its Euler step back
+  /// onto the bound (depends on dt: set by advance).
   std::array<bool, 3> projection_froze{};
   std::array<bool, 3> projection_clamped{};
   double condition_number_J_L = 0.0;  ///< 2-norm condition number of J_L_q
@@ -210,47 +213,84 @@ struct StewartControllerState {
   StewartParamVector phihat_raw_max = StewartParamVector::Zero();  ///< max over the run of phihat_raw [kg]
 };
 
-/// Terminal converging adaptive controller (17), (19)-(21).
-class TcacController {
+/// Which law of paper 002 a StewartAdaptiveController runs.
+enum class StewartLawStructure {
+  kTcac,  ///< (17): two proportional terms (Tanh and the fractional sig^alpha), K_P1, K_P2, K_D
+  kAc,    ///< (22): one proportional term L_P Tanh(dq), L_D Tanh(q'); (20) with K_P1 = I
+};
+
+/// The gains of one law in the form of (17). AC (22) is (17) with L_P1 = L_P, K_P1 = I,
+/// K_D = I and no L_P2 term (Remark 4's reduction, which (20) also uses for AC): the
+/// structure says which terms exist, as structureOf() does for NNAC.
+struct StewartLawGains {
+  StewartLawStructure structure = StewartLawStructure::kTcac;
+  StewartVector6 L_P1 = StewartVector6::Zero();  ///< TCAC L_P1; AC L_P [N]
+  StewartVector6 L_P2 = StewartVector6::Zero();  ///< TCAC L_P2; AC: no such term (0) [N]
+  StewartVector6 L_D = StewartVector6::Zero();   ///< [N]
+  StewartVector6 K_P1 = StewartVector6::Ones();  ///< TCAC K_P1; AC I
+  StewartVector6 K_P2 = StewartVector6::Ones();  ///< TCAC K_P2; AC unused
+  StewartVector6 K_D = StewartVector6::Ones();   ///< TCAC K_D; AC I
+  double alpha = 1.0;                            ///< TCAC alpha; AC unused
+  StewartAdaptiveLawParams adaptation;
+  StewartActuatorParams actuator;
+};
+
+/// The one place that maps a paper's parameter set to the law's terms.
+/// @throws std::invalid_argument if params.validate() throws.
+StewartLawGains lawGainsOf(const TcacParams& params);
+StewartLawGains lawGainsOf(const AcParams& params);
+
+/// The adaptive controllers of paper 002, TCAC (17) and the AC baseline (22), with the
+/// adaptive law (19)-(21) and the per-leg force bound; the project's controller interface
+/// (control/controller.hpp).
+class StewartAdaptiveController {
  public:
+  using Input = StewartControllerInput;
+  using Output = StewartControllerOutput;
+
   /// @throws std::invalid_argument if params.validate() throws.
-  explicit TcacController(TcacParams params);
+  explicit StewartAdaptiveController(const TcacParams& params);
+  explicit StewartAdaptiveController(const AcParams& params);
 
-  /// One control step at time t, measurements in `in`. Computes F (17) and tau with the
-  /// current estimate phihat(t), then advances the estimate to phihat(t + dt) by
-  /// explicit Euler on (19)-(21) followed by a clamp onto [phi_lo, phi_hi] (projection.hpp).
-  /// @throws std::invalid_argument if dt is not finite and > 0, t or an input is not finite.
-  /// @throws std::domain_error if cond(J_L_q) exceeds params.actuator.max_condition_number.
-  StewartControllerOutput step(double t, double dt, const StewartControllerInput& in);
-
-  const StewartControllerState& state() const { return state_; }
-  const TcacParams& params() const { return params_; }
+  /// The law at in.t with the current estimate phihat(t): F of (17) or (22), tau = J_L^{-T} F
+  /// clamped to +-tau_max, Omega (20) and proj{Omega} (21). Changes no state.
+  /// @throws std::invalid_argument if t or an input is not finite;
+  ///         std::domain_error if cond(J_L_q) exceeds actuator.max_condition_number.
+  const Output& computeOutput(const Input& in);
+  /// phihat(t) -> phihat(t + dt) by explicit Euler on (19)-(21) from the last output,
+  /// clamped onto [phi_lo, phi_hi] (projection.hpp), and the statistics of the step.
+  /// @throws std::invalid_argument if dt is not finite and > 0; std::logic_error if
+  ///         computeOutput has not been called since the last advance.
+  void advance(double dt);
   /// Back to phihat = phihat0 and zeroed statistics.
   void reset();
 
- private:
-  TcacParams params_;
-  StewartControllerState state_;
-};
-
-/// Adaptive baseline (22) with the adaptive law (19)-(21), K_P1 = I.
-class AcController {
- public:
-  /// @throws std::invalid_argument if params.validate() throws.
-  explicit AcController(AcParams params);
-
-  /// As TcacController::step, with F from (22).
-  /// @throws std::invalid_argument, std::domain_error as TcacController::step.
-  StewartControllerOutput step(double t, double dt, const StewartControllerInput& in);
-
-  const StewartControllerState& state() const { return state_; }
-  const AcParams& params() const { return params_; }
-  void reset();
+  [[nodiscard]] const Output& output() const { return out_; }
+  [[nodiscard]] const StewartControllerState& state() const { return state_; }
+  [[nodiscard]] const StewartLawGains& gains() const { return gains_; }
+  [[nodiscard]] StewartLawStructure structure() const { return gains_.structure; }
 
  private:
-  AcParams params_;
+  StewartLawGains gains_;
   StewartControllerState state_;
+  Output out_;
+  double t_ = 0.0;  ///< in.t of the last computeOutput
+  bool have_output_ = false;
 };
+
+static_assert(Controller<StewartAdaptiveController>);
+
+// ---- the output stage and statistics shared with the computed-torque controller ------------
+
+/// tau = J_L^{-T} F (refused above actuator.max_condition_number), clamped per leg to
+/// +-tau_max when actuator.saturate, F_applied = J_L^T tau: fills out.condition_number_J_L,
+/// tau_unsaturated, tau, saturated, n_saturated, F_applied from out.F.
+/// @throws std::domain_error if cond(J_L_q) > max_condition_number or is not finite.
+void computeActuatorStage(const StewartMatrix6& J_L_q, const StewartActuatorParams& actuator,
+                          StewartControllerOutput& out);
+/// Counts one step's saturation in `state` (per leg, steps with any, largest unsaturated
+/// |tau|), and the step itself (steps, last_t = t).
+void recordActuatorStatistics(const StewartControllerOutput& out, double t, StewartControllerState& state);
 
 // ---- building blocks (exposed for tests and for the scenario's reporting) -------------
 
@@ -291,6 +331,8 @@ double computeRegressorInfNorm(const StewartRegressor& Y_q);
 double computeTauBound39(const TcacParams& params, double zeta_J, double zeta_Y);
 /// (39) for the AC law (22): zeta_J (zeta_Y ||phi_bar||_2 + lmax(L_P) + lmax(L_D)).
 double computeTauBound39(const AcParams& params, double zeta_J, double zeta_Y);
+/// (39) for the law a controller runs (TCAC's or AC's form by gains.structure).
+double computeTauBound39(const StewartLawGains& gains, double zeta_J, double zeta_Y);
 
 /// Conditions 1 and 2 of Theorem 1, computable from the gains and a bound m_bar on
 /// lambda_max(M) (Property 1). Condition 3 needs xi_chi and V_M(0), which depend on the

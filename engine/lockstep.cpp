@@ -16,7 +16,7 @@ JointLockstep::JointLockstep(World& world, MultiBody& body, Eigen::VectorXd effo
     throw std::invalid_argument("JointLockstep: effort limits must be positive");
 }
 
-JointMeasurement JointLockstep::measure() const { return {world_.time(), body_.q(), body_.qd()}; }
+JointMeasurement JointLockstep::measure() const { return {world_.time(), body_.q(), body_.qdot()}; }
 
 Eigen::VectorXd JointLockstep::saturate(const Eigen::VectorXd& tau_command, int& count) const {
   if (tau_command.size() != effort_limit_.size())
@@ -57,7 +57,7 @@ LockstepStep JointLockstep::apply(LockstepStep step) {
   }
   body_.addJointEfforts(step.tau_actuator + step.disturbance);
   world_.step();
-  if (!body_.q().allFinite() || !body_.qd().allFinite()) {
+  if (!body_.q().allFinite() || !body_.qdot().allFinite()) {
     std::ostringstream os;
     os << "state became non-finite at t = " << world_.time() << " s";
     throw SimulationError(os.str());

@@ -18,7 +18,7 @@ namespace fbsim::engine {
 struct JointMeasurement {
   double t = 0.0;      ///< [s]
   Eigen::VectorXd q;   ///< joint positions
-  Eigen::VectorXd qd;  ///< joint rates
+  Eigen::VectorXd qdot;  ///< joint rates
 };
 
 struct LockstepStep {

@@ -37,20 +37,20 @@ Eigen::VectorXd MultiBody::q() const {
   return out;
 }
 
-Eigen::VectorXd MultiBody::qd() const {
+Eigen::VectorXd MultiBody::qdot() const {
   Eigen::VectorXd out(numDofs());
   for (int i = 0; i < numDofs(); ++i) out(i) = body_->getJointVel(dof_links_[static_cast<std::size_t>(i)]);
   return out;
 }
 
-void MultiBody::setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-  if (q.size() != numDofs() || qd.size() != numDofs())
+void MultiBody::setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+  if (q.size() != numDofs() || qdot.size() != numDofs())
     throw std::invalid_argument("MultiBody::setState: expected " + std::to_string(numDofs()) + " joint values, got q " +
-                                std::to_string(q.size()) + ", qd " + std::to_string(qd.size()));
-  if (!q.allFinite() || !qd.allFinite()) throw std::invalid_argument("MultiBody::setState: non-finite state");
+                                std::to_string(q.size()) + ", qdot " + std::to_string(qdot.size()));
+  if (!q.allFinite() || !qdot.allFinite()) throw std::invalid_argument("MultiBody::setState: non-finite state");
   for (int i = 0; i < numDofs(); ++i) {
     body_->setJointPos(dof_links_[static_cast<std::size_t>(i)], q(i));
-    body_->setJointVel(dof_links_[static_cast<std::size_t>(i)], qd(i));
+    body_->setJointVel(dof_links_[static_cast<std::size_t>(i)], qdot(i));
   }
   body_->forwardKinematics(scratch_world_to_local_, scratch_local_origin_);
   body_->updateCollisionObjectWorldTransforms(scratch_world_to_local_, scratch_local_origin_);

@@ -51,10 +51,10 @@ class MultiBody {
 
   /// Joint positions q [rad or m] and rates q' of the movable joints.
   [[nodiscard]] Eigen::VectorXd q() const;
-  [[nodiscard]] Eigen::VectorXd qd() const;
+  [[nodiscard]] Eigen::VectorXd qdot() const;
   /// Sets q and q' and updates the cached link transforms.
   /// @throws std::invalid_argument on a size mismatch or non-finite values.
-  void setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  void setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot);
   /// Adds generalized efforts (N m or N) to the movable joints for the next step
   /// (Bullet clears them after every step). @throws std::invalid_argument on size.
   void addJointEfforts(const Eigen::VectorXd& tau);

@@ -54,7 +54,7 @@ Eigen::VectorXd computeForwardDynamics(MultiBody& body, const Eigen::VectorXd& t
   btMultiBody& mb = body.bullet();
   const int n = body.numDofs();
   if (tau.size() != n) throw std::invalid_argument("computeForwardDynamics: tau has the wrong size");
-  const Eigen::VectorXd qd0 = body.qd();
+  const Eigen::VectorXd qd0 = body.qdot();
   mb.clearForcesAndTorques();
   for (int l = 0; l < mb.getNumLinks(); ++l) mb.addLinkForce(l, toBt(Eigen::Vector3d(mb.getLinkMass(l) * g_W)));
   body.addJointEfforts(tau);
@@ -67,7 +67,7 @@ Eigen::VectorXd computeForwardDynamics(MultiBody& body, const Eigen::VectorXd& t
   Scratch s;
   mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1.0, s.r, s.v, s.m, false, false, false);
   mb.setMaxCoordinateVelocity(max_velocity);
-  const Eigen::VectorXd qdd = body.qd() - qd0;
+  const Eigen::VectorXd qdd = body.qdot() - qd0;
   for (int i = 0; i < n; ++i) mb.setJointVel(body.dofLink(i), qd0(i));
   mb.clearForcesAndTorques();
   return qdd;

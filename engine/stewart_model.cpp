@@ -171,7 +171,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
 
 LoopProjectionReport StewartModel::projectLoops(LoopProjection mode) { return loops_.project(mode); }
 
-void StewartModel::setTaskState(const StewartVector6& q, const StewartVector6& qd) {
+void StewartModel::setTaskState(const StewartVector6& q, const StewartVector6& qdot) {
   control::StewartKinematicsData data;
   control::computeStewartLegJacobian(geometry_, q, data);
   for (int i = 0; i < 6; ++i) {
@@ -183,13 +183,13 @@ void StewartModel::setTaskState(const StewartVector6& q, const StewartVector6& q
       throw ModelError(os.str());
     }
   }
-  const Eigen::Vector3d omega = data.E * qd.tail<3>();
+  const Eigen::Vector3d omega = data.E * qdot.tail<3>();
   for (int i = 0; i < 6; ++i)
-    setLegTip(i, data.p_WT.col(i), qd.head<3>() + omega.cross(data.r_WT.col(i)));
+    setLegTip(i, data.p_WT.col(i), qdot.head<3>() + omega.cross(data.r_WT.col(i)));
   btMultiBody& p = platform_.bullet();
   const Eigen::Vector3d p_WC = data.p_WP + data.R_WP * geometry_.p_PC;
   p.setBaseWorldTransform(btTransform(toBtQuat(data.R_WP), toBt(p_WC)));
-  p.setBaseVel(toBt(Eigen::Vector3d(qd.head<3>() + omega.cross(data.R_WP * geometry_.p_PC))));
+  p.setBaseVel(toBt(Eigen::Vector3d(qdot.head<3>() + omega.cross(data.R_WP * geometry_.p_PC))));
   p.setBaseOmega(toBt(omega));
   btAlignedObjectArray<btQuaternion> w2l;
   btAlignedObjectArray<btVector3> lo;
@@ -245,8 +245,8 @@ StewartTaskState StewartModel::measureTask(const StewartVector6* previous_q) con
   s.q << p_WP.x(), p_WP.y(), p_WP.z() - geometry_.neutral_height, beta, gamma, delta;
   s.omega_W = toEigen(p.getBaseOmega());
   s.v_WP = toEigen(p.getBaseVel()) - s.omega_W.cross(R * geometry_.p_PC);
-  s.qd.head<3>() = s.v_WP;
-  s.qd.tail<3>() = control::stewartInverseAngularVelocityMap(s.q.tail<3>()) * s.omega_W;
+  s.qdot.head<3>() = s.v_WP;
+  s.qdot.tail<3>() = control::stewartInverseAngularVelocityMap(s.q.tail<3>()) * s.omega_W;
   return s;
 }
 

@@ -55,7 +55,7 @@ struct StewartModelOptions {
 /// Measured platform state in the paper's task coordinates.
 struct StewartTaskState {
   control::StewartVector6 q = control::StewartVector6::Zero();   ///< [X, Y, Z, beta, gamma, delta], Z from neutral height
-  control::StewartVector6 qd = control::StewartVector6::Zero();  ///< their rates (Euler-angle rates, not omega)
+  control::StewartVector6 qdot = control::StewartVector6::Zero();  ///< their rates (Euler-angle rates, not omega)
   Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();              ///< platform angular velocity in W [rad/s]
   Eigen::Vector3d v_WP = Eigen::Vector3d::Zero();                 ///< platform centre velocity in W [m/s]
 };
@@ -93,10 +93,10 @@ class StewartModel {
   double projectLegsKinematically();
   /// Adds leg forces [N] (positive extends the leg) for the next step.
   void addLegForces(const control::StewartVector6& tau);
-  /// Puts the chain at task pose q with task rates qd (legs consistent by inverse
+  /// Puts the chain at task pose q with task rates qdot (legs consistent by inverse
   /// kinematics; Bullet joint rates from the leg Jacobians).
   /// @throws ModelError as the constructor (leg limits as set in the options).
-  void setTaskState(const control::StewartVector6& q, const control::StewartVector6& qd);
+  void setTaskState(const control::StewartVector6& q, const control::StewartVector6& qdot);
 
   /// Leg `i` (0-based) and the platform as multibodies.
   [[nodiscard]] MultiBody& leg(int i) { return legs_.at(static_cast<std::size_t>(i)); }

@@ -28,7 +28,7 @@ inline StewartVector6 bulletTaskAcceleration(const control::StewartGeometry& g, 
   auto oneStep = [&](double h) {
     StewartChain chain(g, s, h, q, qdot);
     chain.step(tau);
-    return StewartVector6((chain.measure().qd - qdot) / h);
+    return StewartVector6((chain.measure().qdot - qdot) / h);
   };
   return 2.0 * oneStep(0.5 * dt) - oneStep(dt);
 }
@@ -145,7 +145,7 @@ inline EnergyCheck checkEnergy(const control::StewartGeometry& plant, const cont
   if (unforced) amplitude = 0.0;
   StewartChain chain(plant, s, dt, q0, qdot0);
   auto st = chain.measure();
-  const double E0 = control::stewartTotalEnergy(model, st.q, st.qd);
+  const double E0 = control::stewartTotalEnergy(model, st.q, st.qdot);
   double W = 0.0;
   StewartVector6 Ld_prev = chain.model().legRates();
   EnergyCheck out;
@@ -158,10 +158,10 @@ inline EnergyCheck checkEnergy(const control::StewartGeometry& plant, const cont
     // Power over the step: the force held during the step times the mean leg rate.
     W += 0.5 * dt * tau.dot(Ld + Ld_prev);
     Ld_prev = Ld;
-    const double E = control::stewartTotalEnergy(model, st.q, st.qd);
+    const double E = control::stewartTotalEnergy(model, st.q, st.qdot);
     out.worst_balance = std::max(out.worst_balance, std::abs(E - E0 - W));
     out.balance.push_back(E - E0 - W);
-    out.energy_scale = std::max(out.energy_scale, control::stewartKineticEnergy(model, st.q, st.qd));
+    out.energy_scale = std::max(out.energy_scale, control::stewartKineticEnergy(model, st.q, st.qdot));
   }
   return out;
 }

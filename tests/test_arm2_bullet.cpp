@@ -184,7 +184,7 @@ TEST_F(Arm2BulletRandom, OneLockstepStepIsSemiImplicitEulerOfTheAnalyticModel) {
                                     .solve(tau + w - control::computeArm2CoriolisMatrix(model, m_p, q, qd) * qd -
                                            control::computeArm2Gravity(model, m_p, q));
     lock.advance(Eigen::VectorXd(tau), Eigen::VectorXd(w));
-    const Eigen::Vector2d qd1 = body.qd(), q1 = body.q();
+    const Eigen::Vector2d qd1 = body.qdot(), q1 = body.q();
     const double scale = dt * qdd.cwiseAbs().maxCoeff() + 1e-6;
     EXPECT_LT((qd1 - (qd + dt * qdd)).cwiseAbs().maxCoeff() / scale, kRelTol) << i;
     EXPECT_LT((q1 - (q + dt * qd1)).cwiseAbs().maxCoeff(), 1e-13) << i;  // exact up to rounding of q ~ pi

@@ -2,6 +2,7 @@
 // against hand-computed values, the delayed Hamiltonian structure (3.4) against the plant
 // (5.1), the dissipation identity behind (4.11), and the controller unit's bookkeeping.
 #include "control/arm2_l2_controller.hpp"
+#include "controller_step.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -17,6 +18,10 @@
 
 namespace fbsim::control {
 namespace {
+
+// t_k of the controller's next step.
+double k_end_t(const Arm2L2Controller& c, const Arm2L2Params& p) { return static_cast<double>(c.steps()) * p.dt; }
+using fbsim::testing::stepController;
 
 Arm2Model handModel() {
   Arm2Model m;
@@ -333,7 +338,7 @@ TEST(Arm2L2Controller, DissipationIdentityAndWhereTheoremFourOneNeedsMore) {
 TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
   const Arm2Model model = handModel();
   Arm2L2Params params = handParams();  // dt = 0.01, h = 0.02: two whole steps
-  params.qd_initial = Eigen::Vector2d(0.25, -0.5);
+  params.qdot_initial = Eigen::Vector2d(0.25, -0.5);
   params.thetahat_initial = 0.3;
   Arm2L2Controller ctrl(model, params);
   std::vector<double> thetahats;
@@ -341,9 +346,9 @@ TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
     const Eigen::Vector2d q(0.1 * k, -0.05 * k), qd(k, 2.0 * k);
     const double thetahat_before = ctrl.thetahat();
     thetahats.push_back(thetahat_before);
-    const Arm2L2Output& out = ctrl.step(k * params.dt, q, qd);
-    const Eigen::Vector2d qd_h = k >= 2 ? Eigen::Vector2d(k - 2, 2.0 * (k - 2)) : params.qd_initial;
-    EXPECT_EQ(out.qd_delayed, qd_h) << k;
+    const Arm2L2Output& out = stepController(ctrl, k * params.dt, params.dt, {0.0, q, qd});
+    const Eigen::Vector2d qd_h = k >= 2 ? Eigen::Vector2d(k - 2, 2.0 * (k - 2)) : params.qdot_initial;
+    EXPECT_EQ(out.qdot_delayed, qd_h) << k;
     EXPECT_EQ(out.thetahat, thetahat_before);
     EXPECT_EQ(out.thetahat_delayed, k >= 2 ? thetahats[k - 2] : 0.3) << k;
     EXPECT_EQ(out.tau_pre,
@@ -354,15 +359,22 @@ TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
     EXPECT_EQ(out.thetahat_rate, computeArm2ThetaHatRate(model, params, q, qd, qd_h));
     EXPECT_DOUBLE_EQ(ctrl.thetahat(), thetahat_before + params.dt * out.thetahat_rate);
   }
-  EXPECT_THROW(ctrl.step(0.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()), std::logic_error);  // t != 8 dt
+  // computeOutput once per step (the delay lines record one sample), advance only after it.
+  (void)ctrl.computeOutput({k_end_t(ctrl, params), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()});
+  EXPECT_THROW((void)ctrl.computeOutput({k_end_t(ctrl, params), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}),
+               std::logic_error);
+  EXPECT_THROW(ctrl.advance(2.0 * params.dt), std::invalid_argument);  // not the controller's dt
+  ctrl.advance(params.dt);
+  EXPECT_THROW(ctrl.advance(params.dt), std::logic_error);
+  EXPECT_THROW(stepController(ctrl, 0.5, params.dt, {}), std::logic_error);  // t != 9 dt
   ctrl.reset();
   EXPECT_EQ(ctrl.thetahat(), 0.3);
-  EXPECT_NO_THROW(ctrl.step(0.0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()));
-  EXPECT_THROW(ctrl.step(0.01, Eigen::Vector2d(std::nan(""), 0.0), Eigen::Vector2d::Zero()), std::invalid_argument);
+  EXPECT_NO_THROW(stepController(ctrl, 0.0, params.dt, {}));
+  EXPECT_THROW(stepController(ctrl, 0.01, params.dt, {0.0, Eigen::Vector2d(std::nan(""), 0.0), Eigen::Vector2d::Zero()}), std::invalid_argument);
 
   params.law = Arm2L2Law::PreFeedback;
   Arm2L2Controller pre(model, params);
-  const Arm2L2Output& out = pre.step(0.0, Eigen::Vector2d(0.3, 0.2), Eigen::Vector2d(1.0, 1.0));
+  const Arm2L2Output& out = stepController(pre, 0.0, params.dt, {0.0, Eigen::Vector2d(0.3, 0.2), Eigen::Vector2d(1.0, 1.0)});
   EXPECT_EQ(out.u, Eigen::Vector2d::Zero());
   EXPECT_EQ(out.tau, out.tau_pre);
 
@@ -370,7 +382,7 @@ TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
   params.gradient_theta = Arm2GradientTheta::Oracle;
   params.theta_oracle = 0.5;
   Arm2L2Controller oracle(model, params);
-  const Arm2L2Output& o = oracle.step(0.0, Eigen::Vector2d(0.3, 0.2), Eigen::Vector2d(1.0, 1.0));
+  const Arm2L2Output& o = stepController(oracle, 0.0, params.dt, {0.0, Eigen::Vector2d(0.3, 0.2), Eigen::Vector2d(1.0, 1.0)});
   EXPECT_NEAR(o.dHdX(4), params.gamma0 * (0.3 - 0.5), kHandTol);
 }
 
@@ -405,7 +417,7 @@ TEST(Arm2L2Controller, AdaptationIntegratesTheLawAlongAKnownTrajectory) {
     params.dt = pass == 0 ? 1e-3 : 5e-4;
     Arm2L2Controller ctrl(model, params);
     const auto steps = static_cast<int>(std::lround(T / params.dt));
-    for (int k = 0; k < steps; ++k) ctrl.step(k * params.dt, q_of(k * params.dt), qd_of(k * params.dt));
+    for (int k = 0; k < steps; ++k) stepController(ctrl, k * params.dt, params.dt, {0.0, q_of(k * params.dt), qd_of(k * params.dt)});
     errors[pass] = std::abs(ctrl.thetahat() - expected);
   }
   // Euler's global error is about dt/2 * int |thetahat''| dt <= dt/2 * T * max|thetahat''|; the

@@ -147,10 +147,10 @@ TEST(Arm3Bullet, LockstepAppliesTauPlusDisturbancePlusChi) {
                                        control::computeCouplingUncertainty(unc, t, eta, q0, qd0, tau);
   EXPECT_LT((chi_seen - control::computeCouplingUncertainty(unc, t, eta, q0, qd0, tau)).norm(), 1e-15);
   const Eigen::Vector3d qdd_expected = control::computeArm3ForwardDynamics(model, q0, qd0, plant_torque);
-  const Eigen::Vector3d qdd_bullet = (plant.body->qd() - qd0) / dt;
+  const Eigen::Vector3d qdd_bullet = (plant.body->qdot() - qd0) / dt;
   EXPECT_LT((qdd_bullet - qdd_expected).norm(), kRelTol * qdd_expected.norm());
   // ... and positions advance with the new rates (semi-implicit Euler): q1 = q0 + dt q1'.
-  EXPECT_LT((plant.body->q() - (q0 + dt * plant.body->qd())).norm(), 1e-12);
+  EXPECT_LT((plant.body->q() - (q0 + dt * plant.body->qdot())).norm(), 1e-12);
   EXPECT_EQ(step.tau_actuator, Eigen::VectorXd(tau));
 }
 
@@ -170,7 +170,7 @@ TEST(Arm3Bullet, FreeMotionConservesEnergyWithGravityOn) {
     plant.world->step();
     no_gravity.world->step();
   }
-  const double T1 = control::computeArm3KineticEnergy(model, plant.body->q(), plant.body->qd());
+  const double T1 = control::computeArm3KineticEnergy(model, plant.body->q(), plant.body->qdot());
   EXPECT_NEAR(T1 / T0, 1.0, 1e-2);
   std::ostringstream os;
   os << std::scientific << T1 / T0 - 1.0;

@@ -74,8 +74,8 @@ class LockstepTest : public ::testing::Test {
 // numbers of order 1: 1e-12 relative leaves a wide margin.
 void expectRateFromEffort(const MultiBody& body, const Eigen::Vector2d& tau, double dt) {
   const Eigen::Vector2d expected = handMassMatrix().inverse() * tau * dt;
-  EXPECT_LE((body.qd() - expected).norm(), 1e-12 * std::max(1.0, expected.norm()))
-      << "q' = " << body.qd().transpose() << ", expected " << expected.transpose();
+  EXPECT_LE((body.qdot() - expected).norm(), 1e-12 * std::max(1.0, expected.norm()))
+      << "q' = " << body.qdot().transpose() << ", expected " << expected.transpose();
 }
 
 TEST_F(LockstepTest, ConstructorChecksLimits) {
@@ -122,7 +122,7 @@ TEST_F(LockstepTest, MeasureReportsTimeAndState) {
   const JointMeasurement m = loop.measure();
   EXPECT_EQ(m.t, 0.0);
   EXPECT_EQ(m.q, Eigen::VectorXd(Eigen::Vector2d(0.3, -0.2)));
-  EXPECT_EQ(m.qd, Eigen::VectorXd(Eigen::Vector2d(0.05, 0.1)));
+  EXPECT_EQ(m.qdot, Eigen::VectorXd(Eigen::Vector2d(0.05, 0.1)));
 }
 
 TEST_F(LockstepTest, AdvanceAppliesSaturatedCommandForOneStep) {
@@ -197,7 +197,7 @@ TEST_F(LockstepTest, NonFiniteCommandIsASimulationError) {
   }
   EXPECT_THROW((void)loop.advance(Eigen::Vector2d::Zero(), Eigen::VectorXd(Eigen::Vector2d(0.0, std::nan("")))), SimulationError);
   EXPECT_EQ(world_.stepCount(), 0);  // refused before stepping
-  EXPECT_EQ(body_.qd(), Eigen::VectorXd(Eigen::Vector2d::Zero()));
+  EXPECT_EQ(body_.qdot(), Eigen::VectorXd(Eigen::Vector2d::Zero()));
 }
 
 TEST_F(LockstepTest, StateOverflowIsASimulationError) {

@@ -107,7 +107,7 @@ TEST(LoopClosure, JacobianMatchesFiniteDifferences) {
       for (int i = 0; i < 6; ++i) q0.push_back(model.leg(i).q());
       btMultiBody& p = model.platform().bullet();
       const btTransform X0 = p.getBaseWorldTransform();
-      for (int i = 0; i < 6; ++i) model.leg(i).setState(q0[static_cast<std::size_t>(i)] + s * h * model.leg(i).qd(), model.leg(i).qd());
+      for (int i = 0; i < 6; ++i) model.leg(i).setState(q0[static_cast<std::size_t>(i)] + s * h * model.leg(i).qdot(), model.leg(i).qdot());
       const Eigen::Vector3d w = toEigen(p.getBaseOmega()), vc = toEigen(p.getBaseVel());
       btTransform X = X0;
       X.setOrigin(X0.getOrigin() + toBt(Eigen::Vector3d(s * h * vc)));
@@ -115,7 +115,7 @@ TEST(LoopClosure, JacobianMatchesFiniteDifferences) {
       X.setRotation(toBtQuat(R));
       p.setBaseWorldTransform(X);
       const Eigen::VectorXd phi = model.loops().residual();
-      for (int i = 0; i < 6; ++i) model.leg(i).setState(q0[static_cast<std::size_t>(i)], model.leg(i).qd());
+      for (int i = 0; i < 6; ++i) model.leg(i).setState(q0[static_cast<std::size_t>(i)], model.leg(i).qdot());
       p.setBaseWorldTransform(X0);
       return phi;
     };
@@ -137,7 +137,7 @@ TEST(LoopClosure, PositionProjectionClosesLoopsToRounding) {
       model.setTaskState(randomPose(rng), StewartVector6::Zero());
       for (int i = 0; i < 6; ++i) {
         MultiBody& leg = model.leg(i);
-        leg.setState(leg.q() + Eigen::Vector3d(u(rng), u(rng), u(rng)), leg.qd());
+        leg.setState(leg.q() + Eigen::Vector3d(u(rng), u(rng), u(rng)), leg.qdot());
       }
       ASSERT_GT(model.loopClosureError(), 1e-6);
       const auto report = model.projectLoops(LoopProjection::kPositions);
@@ -186,7 +186,7 @@ TEST(LoopClosure, RefusesAChainThatCameApart) {
   World world(WorldConfig{});
   StewartModel model(g, world);
   MultiBody& leg = model.leg(2);
-  leg.setState(leg.q() + Eigen::Vector3d(0.0, 0.0, 0.5), leg.qd());
+  leg.setState(leg.q() + Eigen::Vector3d(0.0, 0.0, 0.5), leg.qdot());
   EXPECT_THROW(model.projectLoops(LoopProjection::kPositionsAndVelocities), LoopClosureError);
   EXPECT_NO_THROW(model.projectLoops(LoopProjection::kNone));
 }
@@ -200,7 +200,7 @@ TEST(LoopClosure, RefusesRedundantConstraints) {
   cs.push_back(cs.front());
   LoopClosure redundant(cs);
   MultiBody& leg = model.leg(0);
-  leg.setState(leg.q() + Eigen::Vector3d(1e-5, 0.0, 0.0), leg.qd());
+  leg.setState(leg.q() + Eigen::Vector3d(1e-5, 0.0, 0.0), leg.qdot());
   try {
     redundant.project(LoopProjection::kPositions);
     FAIL() << "expected LoopClosureError";

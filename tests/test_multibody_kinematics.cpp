@@ -112,7 +112,7 @@ TEST_F(MultiBodyKinematicsTest, BiasForcesLeaveTheStateUntouched) {
   body_.setState(q, qd);
   (void)computeBiasForces(body_, Eigen::Vector3d(0, 0, -9.81));
   EXPECT_EQ(body_.q(), q);
-  EXPECT_EQ(body_.qd(), qd);
+  EXPECT_EQ(body_.qdot(), qd);
 }
 
 // The point Jacobian of a point on the fixed tool link, against the reference: both are
@@ -146,7 +146,7 @@ TEST_F(MultiBodyKinematicsTest, OneWorldStepIsSemiImplicitEulerOfTheReference) {
   const Eigen::VectorXd qdd = fbsim::testing::referenceMassMatrix(model_, q).ldlt().solve(-h);
   world_.step();
   const Eigen::VectorXd qd_next = qd + dt * qdd;
-  EXPECT_LE((body_.qd() - qd_next).norm(), 1e-9 * (1 + qd_next.norm()));
+  EXPECT_LE((body_.qdot() - qd_next).norm(), 1e-9 * (1 + qd_next.norm()));
   EXPECT_LE((body_.q() - (q + dt * qd_next)).norm(), 1e-12 * (1 + q.norm()));
 }
 

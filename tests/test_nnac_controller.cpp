@@ -204,13 +204,13 @@ TEST(NnacController, NominalLawGivesTheErrorDynamicsOfTheProof) {
       NnacInput in;
       in.t = 0.3;
       in.q = Eigen::Vector3d(v(rng), v(rng), v(rng));
-      in.qd = Eigen::Vector3d(v(rng), v(rng), v(rng));
+      in.qdot = Eigen::Vector3d(v(rng), v(rng), v(rng));
       in.yd = Eigen::Vector3d(v(rng), v(rng), v(rng));
       in.yd_dot = Eigen::Vector3d(v(rng), v(rng), v(rng));
       in.yd_ddot = Eigen::Vector3d(v(rng), v(rng), v(rng));
       NnacOutput out;
       computeNnacOutput(m, s, in, out);
-      const Eigen::Vector3d qdd = computeArm3ForwardDynamics(m.arm, in.q, in.qd, out.u);
+      const Eigen::Vector3d qdd = computeArm3ForwardDynamics(m.arm, in.q, in.qdot, out.u);
       const Eigen::Vector3d e2_dot = qdd - out.x2c_dot;
       const Eigen::Matrix3d& g = out.dyn.g;
       Eigen::Vector3d expected = -m.params.k2 * out.e2 - out.e1 - out.nn - s.D_hat * (g * out.phi_d) -
@@ -237,14 +237,14 @@ TEST(NnacController, StateRatesAreThoseOfTheLaws) {
   NnacState s = makeInitialNnacState(m);
   NnacInput in;
   in.q = Eigen::Vector3d(0.0675, -0.5738, 0.4536);
-  in.qd = Eigen::Vector3d(0.1, 0.2, -0.3);
+  in.qdot = Eigen::Vector3d(0.1, 0.2, -0.3);
   in.yd_dot = Eigen::Vector3d(0.5, 0.0, 0.0);
   NnacOutput out;
   computeNnacOutput(m, s, in, out);
   NnacStateRate rate;
   computeNnacStateRate(m, s, out, rate);
   EXPECT_EQ(rate.e1_integral, out.e1);
-  EXPECT_DOUBLE_EQ(rate.r, -p.gamma0 * s.r + in.q.squaredNorm() + in.qd.squaredNorm());
+  EXPECT_DOUBLE_EQ(rate.r, -p.gamma0 * s.r + in.q.squaredNorm() + in.qdot.squaredNorm());
   EXPECT_DOUBLE_EQ(rate.D_hat, p.Gamma_D * out.e2.dot(out.dyn.g * out.phi_d) - p.Gamma_D * p.lambda_D * s.D_hat);
   EXPECT_DOUBLE_EQ(rate.vartheta_hat,
                    -p.Gamma_vartheta * out.e2.dot(out.dyn.g * out.u_c) - p.Gamma_vartheta * p.lambda_vartheta * s.vartheta_hat);
@@ -285,7 +285,7 @@ TEST(NnacController, TracksOnTheNominalPlant) {
       NnacInput in;
       in.t = t;
       in.q = q;
-      in.qd = qd;
+      in.qdot = qd;
       in.yd = Eigen::Vector3d(0.3 * std::sin(t), 0.2 * std::sin(0.5 * t), -0.1);
       in.yd_dot = Eigen::Vector3d(0.3 * std::cos(t), 0.1 * std::cos(0.5 * t), 0.0);
       in.yd_ddot = Eigen::Vector3d(-0.3 * std::sin(t), -0.05 * std::sin(0.5 * t), 0.0);

@@ -11,6 +11,7 @@
 #include "control/model/stewart_gravity.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "controller_step.hpp"
 
 #include <gtest/gtest.h>
 
@@ -28,6 +29,7 @@
 #include <vector>
 
 namespace fc = fbsim::control;
+using fbsim::testing::stepController;
 
 namespace {
 
@@ -59,7 +61,7 @@ fc::StewartControllerInput plantInput(const fc::StewartGeometry& plant, const fc
   fc::StewartControllerInput in;
   in.q = q;
   in.qdot = qdot;
-  in.qd = qd;
+  in.q_des = qd;
   in.Y_q = fc::computeStewartGravityRegressor(plant, q, kin);  // also fills kin.J_L_q
   in.J_L_q = kin.J_L_q;
   return in;
@@ -70,7 +72,7 @@ fc::StewartRk4Result runClosedLoop(const fc::StewartGeometry& plant, fc::Stewart
                                    const fc::StewartVector6& q0, const fc::StewartVector6& qdot0,
                                    const fc::StewartVector6& q_set, double t_end) {
   const auto tau = [&](double t, const fc::StewartVector6& q, const fc::StewartVector6& qdot) {
-    return ctl.step(t, kH, plantInput(plant, q, qdot, q_set)).tau;
+    return stepController(ctl, t, kH, plantInput(plant, q, qdot, q_set)).tau;
   };
   return fc::integrateStewartRk4(plant, q0, qdot0, tau, t_end, kH, {}, 1);
 }
@@ -182,7 +184,7 @@ TEST(StewartComputedTorque, OneStepIsTheInverseDynamicsOfTheCommandedAcceleratio
     des.qdot = vec6(-0.1, 0.05, 0.0, 0.1, 0.0, -0.05);
     des.qddot = vec6(0.5, -0.3, 0.2, -0.4, 0.6, 0.1);
     const auto in = plantInput(g, q, qdot, fc::StewartVector6::Zero());
-    const auto out = ctl.step(0.1, kH, in, des);
+    const auto out = stepController(ctl, 0.1, kH, in, des);
 
     const fc::StewartVector6 e = q - des.q, edot = qdot - des.qdot;
     const fc::StewartVector6 v = des.qddot - 20.0 * edot - 100.0 * e;
@@ -217,7 +219,7 @@ TEST(StewartComputedTorque, SetPointUsesInputQdWithZeroDesiredRatesAndTrajectory
   fc::StewartComputedTorqueController a({}, g), b({}, g), c({}, g);
   fc::StewartDesiredMotion set_point;
   set_point.q = kQSet;
-  EXPECT_EQ(a.step(0.0, kH, in).tau, b.step(0.0, kH, in, set_point).tau);
+  EXPECT_EQ(stepController(a, 0.0, kH, in).tau, stepController(b, 0.0, kH, in, set_point).tau);
 
   const auto traj = [](double t) {
     fc::StewartDesiredMotion d;
@@ -228,13 +230,13 @@ TEST(StewartComputedTorque, SetPointUsesInputQdWithZeroDesiredRatesAndTrajectory
   };
   c.setDesiredTrajectory(traj);
   EXPECT_TRUE(c.hasDesiredTrajectory());
-  const auto via_setter = c.step(0.7, kH, in);  // in.qd ignored
-  const auto via_overload = b.step(0.7, kH, in, traj(0.7));
+  const auto via_setter = stepController(c, 0.7, kH, in);  // in.q_des ignored
+  const auto via_overload = stepController(b, 0.7, kH, in, traj(0.7));
   EXPECT_EQ(via_setter.tau, via_overload.tau);
   EXPECT_EQ(c.lastTerms().desired.qddot, traj(0.7).qddot);
   c.clearDesiredTrajectory();
   EXPECT_FALSE(c.hasDesiredTrajectory());
-  EXPECT_EQ(c.step(0.0, kH, in).tau, a.step(0.0, kH, in).tau);
+  EXPECT_EQ(stepController(c, 0.0, kH, in).tau, stepController(a, 0.0, kH, in).tau);
 }
 
 // ---- closed loop on the analytic plant ------------------------------------------------------
@@ -332,7 +334,7 @@ TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
   const fc::StewartVector6 qdot = vec6(0.2, -0.1, 0.15, -0.2, 0.1, 0.3);
   const auto in = plantInput(g, q, qdot, kQSet);
   fc::StewartComputedTorqueController free_ctl({}, g);
-  const fc::StewartVector6 tau_u = free_ctl.step(0.0, kH, in).tau;
+  const fc::StewartVector6 tau_u = stepController(free_ctl, 0.0, kH, in).tau;
   ASSERT_GT(tau_u.cwiseAbs().minCoeff(), 10.0);
 
   // Tiny tau_max: every leg clamped, counted per leg and per step.
@@ -341,7 +343,7 @@ TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
     p.actuator.tau_max = 1.0;
     fc::StewartComputedTorqueController ctl(p, g);
     for (int k = 0; k < 3; ++k) {
-      const auto out = ctl.step(k * kH, kH, in);
+      const auto out = stepController(ctl, k * kH, kH, in);
       EXPECT_EQ(out.n_saturated, 6);
       EXPECT_EQ(out.tau_unsaturated, tau_u);
       for (int i = 0; i < 6; ++i) {
@@ -363,7 +365,7 @@ TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
     fc::StewartComputedTorqueParams p;
     p.actuator.tau_max = 0.5 * (tau_u.cwiseAbs().minCoeff() + tau_u.cwiseAbs().maxCoeff());
     fc::StewartComputedTorqueController ctl(p, g);
-    const auto out = ctl.step(0.0, kH, in);
+    const auto out = stepController(ctl, 0.0, kH, in);
     int expected = 0;
     for (int i = 0; i < 6; ++i) {
       const auto ui = static_cast<std::size_t>(i);
@@ -383,7 +385,7 @@ TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
     p.actuator.tau_max = 1.0;
     p.actuator.saturate = false;
     fc::StewartComputedTorqueController ctl(p, g);
-    const auto out = ctl.step(0.0, kH, in);
+    const auto out = stepController(ctl, 0.0, kH, in);
     EXPECT_EQ(out.n_saturated, 0);
     EXPECT_EQ(out.tau, tau_u);
     EXPECT_EQ(ctl.state().steps_with_saturation, 0);
@@ -398,17 +400,17 @@ TEST(StewartComputedTorque, SingularJacobianIsRefused) {
   fc::StewartComputedTorqueController ctl({}, g);
   fc::StewartControllerInput singular = in;
   singular.J_L_q.row(3) = singular.J_L_q.row(1);  // two legs with the same rate row
-  expectThrowWith<fc::StewartSingularityError>([&] { (void)ctl.step(0.0, kH, singular); }, "J_L_q is singular");
+  expectThrowWith<fc::StewartSingularityError>([&] { (void)stepController(ctl, 0.0, kH, singular); }, "J_L_q is singular");
   // cond just above the limit (1e8) is refused, and accepted with a larger limit.
   fc::StewartControllerInput ill = in;
   ill.J_L_q = fc::StewartMatrix6::Identity();
   ill.J_L_q(5, 5) = 1e-9;
-  expectThrowWith<fc::StewartSingularityError>([&] { (void)ctl.step(0.0, kH, ill); }, "max_condition_number");
+  expectThrowWith<fc::StewartSingularityError>([&] { (void)stepController(ctl, 0.0, kH, ill); }, "max_condition_number");
   EXPECT_EQ(ctl.state().steps, 0);  // refused steps are not counted
   fc::StewartComputedTorqueParams p;
   p.actuator.max_condition_number = 1e10;
   fc::StewartComputedTorqueController tolerant(p, g);
-  EXPECT_NO_THROW((void)tolerant.step(0.0, kH, ill));
+  EXPECT_NO_THROW((void)stepController(tolerant, 0.0, kH, ill));
 }
 
 TEST(StewartComputedTorque, BadParametersAreRefusedNamingTheField) {
@@ -460,33 +462,33 @@ TEST(StewartComputedTorque, NonFiniteInputsAreRefusedNamingTheField) {
   const auto bad = [&](const std::function<void(fc::StewartControllerInput&)>& edit, const std::string& needle) {
     fc::StewartControllerInput in = good;
     edit(in);
-    expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, in); }, needle);
-    expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, in, fc::StewartDesiredMotion{}); }, needle);
+    expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, in); }, needle);
+    expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, in, fc::StewartDesiredMotion{}); }, needle);
   };
   bad([&](auto& in) { in.q[3] = nan; }, "input q(3,0)");
   bad([&](auto& in) { in.qdot[0] = inf; }, "input qdot(0,0)");
-  bad([&](auto& in) { in.qd[5] = nan; }, "input qd(5,0)");
+  bad([&](auto& in) { in.q_des[5] = nan; }, "input q_des(5,0)");
   bad([&](auto& in) { in.J_L_q(2, 4) = nan; }, "input J_L_q(2,4)");
   bad([&](auto& in) { in.Y_q(1, 2) = -inf; }, "input Y_q(1,2)");
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(nan, kH, good); }, "t is not finite");
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, 0.0, good); }, "dt must be finite and > 0");
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, nan, good); }, "dt must be finite and > 0");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, nan, kH, good); }, "t is not finite");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, 0.0, good); }, "dt must be finite and > 0");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, nan, good); }, "dt must be finite and > 0");
 
   fc::StewartDesiredMotion d;
   d.q[1] = nan;
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, good, d); }, "desired q(1,0)");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, good, d); }, "desired q(1,0)");
   d = {};
   d.qdot[2] = inf;
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, good, d); }, "desired qdot(2,0)");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, good, d); }, "desired qdot(2,0)");
   d = {};
   d.qddot[4] = nan;
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, good, d); }, "desired qddot(4,0)");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, good, d); }, "desired qddot(4,0)");
   ctl.setDesiredTrajectory([nan](double) {
     fc::StewartDesiredMotion m;
     m.qddot[0] = nan;
     return m;
   });
-  expectThrowWith<std::invalid_argument>([&] { (void)ctl.step(0.0, kH, good); }, "desired trajectory");
+  expectThrowWith<std::invalid_argument>([&] { (void)stepController(ctl, 0.0, kH, good); }, "desired trajectory");
   EXPECT_EQ(ctl.state().steps, 0);
 }
 

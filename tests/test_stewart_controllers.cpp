@@ -19,8 +19,10 @@
 
 #include "control/saturation_functions.hpp"
 #include "control/stewart_controllers.hpp"
+#include "controller_step.hpp"
 
 namespace fc = fbsim::control;
+using fbsim::testing::stepController;
 using fc::StewartMatrix6;
 using fc::StewartParamVector;
 using fc::StewartRegressor;
@@ -54,7 +56,7 @@ fc::StewartControllerInput restInput() {
   fc::StewartControllerInput in;
   in.q.setZero();
   in.qdot.setZero();
-  in.qd.setZero();
+  in.q_des.setZero();
   in.J_L_q.setIdentity();
   in.Y_q.setZero();
   return in;
@@ -98,11 +100,53 @@ TEST(StewartParams, DefaultsAreThePapersNumbers) {
   EXPECT_NO_THROW(a.validate());
 }
 
+// ---- the controller interface (control/controller.hpp) ----------------------------------
+
+TEST(StewartAdaptiveController, ComputeOutputChangesNoStateAndAdvanceCommitsTheStep) {
+  for (const bool tcac : {true, false}) {
+    fc::AcParams ap;
+    ap.adaptation = smallTcac().adaptation;
+    fc::StewartAdaptiveController c = tcac ? fc::StewartAdaptiveController(smallTcac()) : fc::StewartAdaptiveController(ap);
+    EXPECT_EQ(c.structure(), tcac ? fc::StewartLawStructure::kTcac : fc::StewartLawStructure::kAc);
+    auto in = restInput();
+    in.q[2] = 0.3;  // off the set point: Omega != 0, the estimate moves
+    in.Y_q.setOnes();
+    const auto first = c.computeOutput(in);
+    const auto second = c.computeOutput(in);  // the same law at the same state
+    EXPECT_EQ(first.F, second.F);
+    EXPECT_EQ(first.tau, second.tau);
+    EXPECT_EQ(c.state().steps, 0);
+    EXPECT_EQ(c.state().phihat, c.gains().adaptation.phihat0);
+    c.advance(1e-3);
+    EXPECT_EQ(c.state().steps, 1);
+    EXPECT_NE(c.state().phihat, c.gains().adaptation.phihat0);
+    EXPECT_THROW(c.advance(1e-3), std::logic_error);  // no computeOutput since the last advance
+  }
+}
+
+TEST(StewartAdaptiveController, AcIsTheLaw22) {
+  // AC through the one class: F = Y phihat - L_P Tanh(dq) - L_D Tanh(q'), no L_P2 term.
+  fc::AcParams p;
+  p.L_P.setConstant(3.0);
+  p.L_D.setConstant(2.0);
+  p.adaptation = smallTcac().adaptation;
+  fc::StewartAdaptiveController c(p);
+  auto in = restInput();
+  in.q = (StewartVector6() << 0.5, -1.0, 0.2, 0.0, 2.0, -0.1).finished();
+  in.qdot = (StewartVector6() << 0.1, 0.0, -0.4, 1.0, 0.0, 0.3).finished();
+  const auto& out = c.computeOutput(in);
+  const StewartVector6 dq = in.q - in.q_des;
+  const StewartVector6 expected =
+      in.Y_q * p.adaptation.phihat0 - 3.0 * dq.array().tanh().matrix() - 2.0 * in.qdot.array().tanh().matrix();
+  EXPECT_LT((out.F - expected).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(out.F_P2, StewartVector6::Zero());
+}
+
 // ---- terms of (17) ----------------------------------------------------------------------
 
 TEST(Tcac, GravityTermOnly) {
   // dq = 0, q' = 0: F = Y phihat(0). Y has one nonzero per row: F = [2*2, 0.5*3, 4*1.5, ...].
-  fc::TcacController c(smallTcac());
+  fc::StewartAdaptiveController c(smallTcac());
   auto in = restInput();
   in.Y_q << 2.0, 0.0, 0.0,
             0.0, 0.5, 0.0,
@@ -110,7 +154,7 @@ TEST(Tcac, GravityTermOnly) {
             1.0, 1.0, 1.0,
             0.0, 0.0, 0.0,
            -1.0, 0.0, 2.0;
-  const auto out = c.step(0.0, 1e-3, in);
+  const auto out = stepController(c, 0.0, 1e-3, in);
   const StewartVector6 expected = (StewartVector6() << 4.0, 1.5, 6.0, 9.0, 0.0, 6.0).finished();
   EXPECT_EQ(out.F_gravity, expected);
   EXPECT_EQ(out.F, expected);
@@ -124,12 +168,12 @@ TEST(Tcac, ProportionalTermsWithGains) {
   //   P2 term: K_P2 sig(dq)^0.5 = ln 2 needs sig(dq)^0.5 = ln 2, i.e. dq = (ln 2)^2 on axis 2.
   auto p = smallTcac();
   p.K_P1[1] = 2.0;
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   auto in = restInput();
-  in.qd = (StewartVector6() << 1.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished();
+  in.q_des = (StewartVector6() << 1.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished();
   const StewartVector6 dq = (StewartVector6() << kLn2, kLn2 / 2.0, kLn2 * kLn2, -kLn2 * kLn2, 0.0, -kLn2).finished();
-  in.q = in.qd + dq;
-  const auto out = c.step(0.0, 1e-3, in);
+  in.q = in.q_des + dq;
+  const auto out = stepController(c, 0.0, 1e-3, in);
   // P1 = L_P1 tanh(K_P1 dq), L_P1 = 10.
   EXPECT_NEAR(out.F_P1[0], 10.0 * 0.6, 1e-14);
   EXPECT_NEAR(out.F_P1[1], 10.0 * 0.6, 1e-14);
@@ -150,10 +194,10 @@ TEST(Tcac, ProportionalTermsWithGains) {
 TEST(Tcac, DampingTerm) {
   auto p = smallTcac();
   p.K_D[3] = 0.5;
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   auto in = restInput();
   in.qdot = (StewartVector6() << kLn2, -kLn2, 0.0, 2.0 * kLn2, 0.0, 0.0).finished();
-  const auto out = c.step(0.0, 1e-3, in);
+  const auto out = stepController(c, 0.0, 1e-3, in);
   // D = L_D tanh(K_D q'), L_D = 30: 18, -18, 0, 18 (K_D = 0.5 on axis 3).
   EXPECT_NEAR(out.F_D[0], 18.0, 1e-13);
   EXPECT_NEAR(out.F_D[1], -18.0, 1e-13);
@@ -212,14 +256,14 @@ TEST(LegForces, SingularJacobianThrows) {
   EXPECT_THROW(fc::computeLegForces(ill, F, 1e8), std::domain_error);
   EXPECT_NO_THROW(fc::computeLegForces(ill, F, 1e10));
   // Through the controller: the configurable threshold is honoured.
-  fc::TcacController c(smallTcac());
+  fc::StewartAdaptiveController c(smallTcac());
   auto in = restInput();
   in.J_L_q = ill;
-  EXPECT_THROW(c.step(0.0, 1e-3, in), std::domain_error);
+  EXPECT_THROW(stepController(c, 0.0, 1e-3, in), std::domain_error);
   auto p = smallTcac();
   p.actuator.max_condition_number = 1e10;
-  fc::TcacController c2(p);
-  EXPECT_NO_THROW(c2.step(0.0, 1e-3, in));
+  fc::StewartAdaptiveController c2(p);
+  EXPECT_NO_THROW(stepController(c2, 0.0, 1e-3, in));
 }
 
 // ---- saturation ---------------------------------------------------------------------------
@@ -227,7 +271,7 @@ TEST(LegForces, SingularJacobianThrows) {
 TEST(Saturation, ClampsCountsAndReports) {
   auto p = smallTcac();
   p.actuator.tau_max = 5.0;
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   auto in = restInput();
   // F = Y phihat(0) = [8, -8, 1, -1, 5, 0] with Y diagonal-ish; J_L = I so tau = F.
   in.Y_q.setZero();
@@ -237,7 +281,7 @@ TEST(Saturation, ClampsCountsAndReports) {
   in.Y_q(3, 0) = -0.5;  // -1
   in.Y_q(4, 0) = 2.5;   // 5: exactly at the bound, not clamped
   for (int k = 0; k < 3; ++k) {
-    const auto out = c.step(0.001 * k, 1e-3, in);
+    const auto out = stepController(c, 0.001 * k, 1e-3, in);
     if (k == 0) {
       EXPECT_EQ(out.tau_unsaturated, (StewartVector6() << 8.0, -8.0, 1.0, -1.0, 5.0, 0.0).finished());
       EXPECT_EQ(out.tau, (StewartVector6() << 5.0, -5.0, 1.0, -1.0, 5.0, 0.0).finished());
@@ -259,8 +303,8 @@ TEST(Saturation, ClampsCountsAndReports) {
   EXPECT_GE(s.max_abs_tau_unsaturated, 8.0);
   // saturate = false: the command passes unclamped, nothing counted.
   p.actuator.saturate = false;
-  fc::TcacController c2(p);
-  const auto out2 = c2.step(0.0, 1e-3, in);
+  fc::StewartAdaptiveController c2(p);
+  const auto out2 = stepController(c2, 0.0, 1e-3, in);
   EXPECT_EQ(out2.tau, out2.tau_unsaturated);
   EXPECT_EQ(out2.n_saturated, 0);
   EXPECT_EQ(c2.state().saturation_count[0], 0);
@@ -272,12 +316,12 @@ TEST(AdaptiveLaw, SignMatchesTheLyapunovDerivation) {
   // q' = 0, dq > 0 on every axis, Y > 0 elementwise: Omega = -Gamma Y^T eps Tanh(K_P1 dq) < 0,
   // so the estimate decreases. Hand value with dq = ln 2 (tanh = 0.6), Y = all ones:
   // Y^T (eps 0.6 * ones) = 6 * 0.5 * 0.6 = 1.8 per parameter; Omega = -Gamma * 1.8.
-  fc::TcacController c(smallTcac());
+  fc::StewartAdaptiveController c(smallTcac());
   auto in = restInput();
   in.q = StewartVector6::Constant(kLn2);
   in.Y_q.setOnes();
   const double dt = 0.01;
-  const auto out = c.step(0.0, dt, in);
+  const auto out = stepController(c, 0.0, dt, in);
   const StewartParamVector expected_omega = -1.8 * StewartParamVector(1.0, 2.0, 4.0);
   EXPECT_TRUE(out.omega.isApprox(expected_omega, 1e-14)) << out.omega.transpose();
   EXPECT_TRUE((out.omega.array() < 0.0).all());
@@ -287,31 +331,31 @@ TEST(AdaptiveLaw, SignMatchesTheLyapunovDerivation) {
   EXPECT_TRUE(c.state().phihat.isApprox(expected_next, 1e-15));
   EXPECT_TRUE((c.state().phihat.array() < out.phihat.array()).all());
   // The rate term enters with the same sign: q' > 0 alone (dq = 0) also gives Omega < 0.
-  fc::TcacController c2(smallTcac());
+  fc::StewartAdaptiveController c2(smallTcac());
   auto in2 = restInput();
   in2.qdot = StewartVector6::Constant(0.25);
   in2.Y_q.setOnes();
-  const auto out2 = c2.step(0.0, dt, in2);
+  const auto out2 = stepController(c2, 0.0, dt, in2);
   EXPECT_TRUE(out2.omega.isApprox(-1.5 * StewartParamVector(1.0, 2.0, 4.0), 1e-14));
 }
 
 TEST(AdaptiveLaw, ProjectionInsideTheController) {
   auto p = smallTcac();
   p.adaptation.phihat0 = p.adaptation.phi_lo;  // start at the lower bound, as in section 4
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   auto in = restInput();
   in.Y_q.setOnes();
   in.q = StewartVector6::Constant(kLn2);  // Omega < 0: outward at the lower bound
-  auto out = c.step(0.0, 0.01, in);
+  auto out = stepController(c, 0.0, 0.01, in);
   EXPECT_EQ(out.phihat_dot, StewartParamVector::Zero());
   EXPECT_EQ(c.state().phihat, p.adaptation.phi_lo);
   in.q = StewartVector6::Constant(-kLn2);  // Omega > 0: inward, released
-  out = c.step(0.01, 0.01, in);
+  out = stepController(c, 0.01, 0.01, in);
   EXPECT_EQ(out.phihat_dot, out.omega);
   EXPECT_TRUE((c.state().phihat.array() > p.adaptation.phi_lo.array()).all());
   // A huge step is clamped to the upper bound, never beyond.
   for (int k = 0; k < 10; ++k) {
-    c.step(0.02 + k, 1.0, in);
+    stepController(c, 0.02 + k, 1.0, in);
   }
   EXPECT_EQ(c.state().phihat, p.adaptation.phi_hi);
 }
@@ -322,7 +366,7 @@ TEST(AdaptiveLaw, ProjectionInsideTheController) {
 TEST(AdaptiveLaw, ProjectionCountersAndRawEstimate) {
   auto p = smallTcac();
   p.adaptation.phihat0 = p.adaptation.phi_lo;  // [1, 1, 1], box [1, 5]^3
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{0, 0, 0}));
   EXPECT_TRUE(std::isnan(c.state().first_projection_t[0]));
   EXPECT_EQ(c.state().phihat_raw, p.adaptation.phi_lo);
@@ -334,7 +378,7 @@ TEST(AdaptiveLaw, ProjectionCountersAndRawEstimate) {
   StewartParamVector raw = p.adaptation.phi_lo;
   for (int k = 0; k < 3; ++k) {
     const StewartParamVector before = c.state().phihat;
-    const auto out = c.step(0.5 + dt * k, dt, in);
+    const auto out = stepController(c, 0.5 + dt * k, dt, in);
     EXPECT_EQ(c.state().phihat, StewartParamVector(fc::stepProjectedEuler(before, out.omega, p.adaptation.box(), dt)));
     for (int i = 0; i < 3; ++i) {
       EXPECT_TRUE(out.projection_froze[static_cast<std::size_t>(i)]);
@@ -357,14 +401,14 @@ TEST(AdaptiveLaw, ProjectionCountersAndRawEstimate) {
 
   // Inward: released, the projection does not act.
   in.q = StewartVector6::Constant(-kLn2);  // Omega = +[1.8, 3.6, 7.2]
-  auto out = c.step(1.0, dt, in);
+  auto out = stepController(c, 1.0, dt, in);
   EXPECT_EQ(out.phihat_dot, out.omega);
   EXPECT_EQ(c.state().projection_count, (std::array<std::int64_t, 3>{3, 3, 3}));
   // A step of 1.2 s from inside (phihat = [1.018, 1.036, 1.072]) overshoots the upper
   // bound 5 for parameters 1 and 2 (1.036 + 4.32, 1.072 + 8.64) but not for 0
   // (1.018 + 2.16): those two are clamped.
   const StewartParamVector before = c.state().phihat;
-  out = c.step(1.01, 1.2, in);
+  out = stepController(c, 1.01, 1.2, in);
   EXPECT_EQ(c.state().phihat, StewartParamVector(fc::stepProjectedEuler(before, out.omega, p.adaptation.box(), 1.2)));
   EXPECT_FALSE(out.projection_clamped[0]);
   EXPECT_TRUE(out.projection_clamped[1]);
@@ -425,14 +469,14 @@ TEST(AdaptiveLaw, LyapunovDerivativeIsFreeOfTheParameterError) {
                                     : trial == 1 ? StewartParamVector(1.2, 4.5, 1.1)
                                                  : StewartParamVector(4.9, 1.3, 2.6);
     p.adaptation.phihat0 = phihat;
-    fc::TcacController c(p);
+    fc::StewartAdaptiveController c(p);
     fc::StewartControllerInput in;
     in.q = qd + dq;
-    in.qd = qd;
+    in.q_des = qd;
     in.qdot = qdot;
     in.J_L_q.setIdentity();
     in.Y_q = Y;
-    const auto out = c.step(0.0, 1e-3, in);
+    const auto out = stepController(c, 0.0, 1e-3, in);
     ASSERT_EQ(out.phihat_dot, out.omega);  // interior: projection inactive
     const StewartVector6 qddot = (out.F_applied - Y * phi) / m;
     const StewartParamVector phitilde = phi - phihat;
@@ -492,9 +536,9 @@ TEST(AdaptiveLaw, ClosedLoopToyConvergesWithEstimatesInBounds) {
        0.0, 3.0, 3.0,
        3.0, 0.0, 3.0;
   const StewartParamVector phi(2.5, 1.5, 3.0);
-  fc::TcacController c(p);
+  fc::StewartAdaptiveController c(p);
   fc::StewartControllerInput in;
-  in.qd = (StewartVector6() << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0).finished();
+  in.q_des = (StewartVector6() << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0).finished();
   in.q = (StewartVector6() << 0.6, 0.4, 1.2, 0.4, 1.0, 2.0).finished();  // section 4's q(0)
   in.qdot.setZero();
   in.J_L_q.setIdentity();
@@ -504,24 +548,24 @@ TEST(AdaptiveLaw, ClosedLoopToyConvergesWithEstimatesInBounds) {
   double dq_10 = 0.0;
   double phitilde_10 = 0.0;
   for (int k = 0; k <= 30000; ++k) {
-    const auto out = c.step(k * dt, dt, in);
+    const auto out = stepController(c, k * dt, dt, in);
     ASSERT_TRUE(p.adaptation.box().contains(c.state().phihat)) << "step " << k;
     // V at (q, q', phihat) of this step, every 10 steps (the quadrature in V dominates the
     // run time); rounding in V is ~1e-15 (terms of order 1-40).
     if (k % 10 == 0) {
-      const double V = lyapunov24(p, m, in.q - in.qd, in.qdot, phi - out.phihat);
+      const double V = lyapunov24(p, m, in.q - in.q_des, in.qdot, phi - out.phihat);
       ASSERT_LE(V, V_prev + 1e-12) << "V increased at step " << k;
       V_prev = V;
     }
     if (k == 10000) {
-      dq_10 = (in.q - in.qd).cwiseAbs().maxCoeff();
+      dq_10 = (in.q - in.q_des).cwiseAbs().maxCoeff();
       phitilde_10 = (phi - out.phihat).norm();
     }
     const StewartVector6 qddot = (out.F_applied - Y * phi) / m;
     in.qdot += dt * qddot;
     in.q += dt * in.qdot;
   }
-  const double dq_30 = (in.q - in.qd).cwiseAbs().maxCoeff();
+  const double dq_30 = (in.q - in.q_des).cwiseAbs().maxCoeff();
   const double phitilde_30 = (phi - c.state().phihat).norm();
   EXPECT_LT(dq_30, 2e-3);
   EXPECT_LT(dq_30, 0.2 * dq_10);
@@ -536,12 +580,12 @@ TEST(Ac, TermsAndAdaptiveLaw) {
   p.L_P.setConstant(10.0);
   p.L_D.setConstant(30.0);
   p.adaptation = smallTcac().adaptation;
-  fc::AcController c(p);
+  fc::StewartAdaptiveController c(p);
   auto in = restInput();
   in.q = (StewartVector6() << kLn2, 0.0, 0.0, 0.0, 0.0, -kLn2).finished();
   in.qdot = (StewartVector6() << 0.0, kLn2, 0.0, 0.0, 0.0, 0.0).finished();
   in.Y_q.setOnes();
-  const auto out = c.step(0.0, 1e-3, in);
+  const auto out = stepController(c, 0.0, 1e-3, in);
   // F = Y phihat - 10 Tanh(dq) - 30 Tanh(q'); Y phihat = 9 on every axis.
   EXPECT_NEAR(out.F[0], 9.0 - 6.0, 1e-13);
   EXPECT_NEAR(out.F[1], 9.0 - 18.0, 1e-13);
@@ -564,21 +608,21 @@ TEST(Ac, TcacReducesToAcAsRemark4States) {
   ap.L_P.setConstant(20.0);
   ap.L_D = tp.L_D;
   ap.adaptation = tp.adaptation;
-  fc::TcacController tc(tp);
-  fc::AcController ac(ap);
+  fc::StewartAdaptiveController tc(tp);
+  fc::StewartAdaptiveController ac(ap);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 50; ++k) {
     fc::StewartControllerInput in;
     for (int i = 0; i < 6; ++i) {
       in.q[i] = 2.0 * u(rng);
-      in.qd[i] = u(rng);
+      in.q_des[i] = u(rng);
       in.qdot[i] = u(rng);
       for (int j = 0; j < 6; ++j) in.J_L_q(i, j) = (i == j ? 1.0 : 0.0) + 0.2 * u(rng);
       for (int j = 0; j < 3; ++j) in.Y_q(i, j) = u(rng);
     }
-    const auto o1 = tc.step(k * 1e-2, 1e-2, in);
-    const auto o2 = ac.step(k * 1e-2, 1e-2, in);
+    const auto o1 = stepController(tc, k * 1e-2, 1e-2, in);
+    const auto o2 = stepController(ac, k * 1e-2, 1e-2, in);
     EXPECT_LT((o1.F - o2.F).norm(), 1e-9 * (1.0 + o2.F.norm()));
     EXPECT_LT((o1.tau - o2.tau).norm(), 1e-9 * (1.0 + o2.tau.norm()));
     EXPECT_LT((o1.omega - o2.omega).norm(), 1e-12 * (1.0 + o2.omega.norm()));
@@ -631,16 +675,16 @@ TEST(Bound39, BoundsTheUnsaturatedCommand) {
   for (int k = 0; k < 200; ++k) {
     p.adaptation.phihat0 = p.adaptation.phi_lo +
         (p.adaptation.phi_hi - p.adaptation.phi_lo).cwiseProduct(StewartParamVector(u01(rng), u01(rng), u01(rng)));
-    fc::TcacController c(p);
+    fc::StewartAdaptiveController c(p);
     fc::StewartControllerInput in;
     for (int i = 0; i < 6; ++i) {
       in.q[i] = 3.0 * u(rng);
-      in.qd[i] = u(rng);
+      in.q_des[i] = u(rng);
       in.qdot[i] = 3.0 * u(rng);
       for (int j = 0; j < 6; ++j) in.J_L_q(i, j) = (i == j ? 1.0 : 0.0) + 0.3 * u(rng);
       for (int j = 0; j < 3; ++j) in.Y_q(i, j) = 10.0 * u(rng);
     }
-    const auto out = c.step(0.0, 1e-3, in);
+    const auto out = stepController(c, 0.0, 1e-3, in);
     const double bound = fc::computeTauBound39(p, fc::computeInverseJacobianInfNorm(in.J_L_q),
                                                fc::computeRegressorInfNorm(in.Y_q));
     const double peak = out.tau_unsaturated.cwiseAbs().maxCoeff();
@@ -707,31 +751,31 @@ TEST(StewartParams, ValidationNamesTheField) {
   // The constructor validates.
   p = {};
   p.alpha = 1.5;
-  EXPECT_THROW(fc::TcacController{p}, std::invalid_argument);
+  EXPECT_THROW(fc::StewartAdaptiveController{p}, std::invalid_argument);
   fc::AcParams a;
   a.L_P[4] = 0.0;
-  const std::string msg = thrownMessage([&] { fc::AcController{a}; });
+  const std::string msg = thrownMessage([&] { fc::StewartAdaptiveController{a}; });
   EXPECT_NE(msg.find("L_P[4]"), std::string::npos) << msg;
 }
 
 TEST(StewartControllers, StepArgumentValidation) {
-  fc::TcacController c(smallTcac());
+  fc::StewartAdaptiveController c(smallTcac());
   auto in = restInput();
-  EXPECT_THROW(c.step(0.0, 0.0, in), std::invalid_argument);
-  EXPECT_THROW(c.step(0.0, -1e-3, in), std::invalid_argument);
-  EXPECT_THROW(c.step(std::numeric_limits<double>::infinity(), 1e-3, in), std::invalid_argument);
+  EXPECT_THROW(stepController(c, 0.0, 0.0, in), std::invalid_argument);
+  EXPECT_THROW(stepController(c, 0.0, -1e-3, in), std::invalid_argument);
+  EXPECT_THROW(stepController(c, std::numeric_limits<double>::infinity(), 1e-3, in), std::invalid_argument);
   in.qdot[2] = std::numeric_limits<double>::quiet_NaN();
-  const std::string msg = thrownMessage([&] { c.step(0.0, 1e-3, in); });
+  const std::string msg = thrownMessage([&] { stepController(c, 0.0, 1e-3, in); });
   EXPECT_NE(msg.find("qdot"), std::string::npos) << msg;
   EXPECT_EQ(c.state().steps, 0);  // a rejected step changes nothing
 }
 
 TEST(StewartControllers, ResetRestoresInitialEstimate) {
-  fc::TcacController c(smallTcac());
+  fc::StewartAdaptiveController c(smallTcac());
   auto in = restInput();
   in.q.setConstant(0.5);
   in.Y_q.setOnes();
-  c.step(0.0, 0.1, in);
+  stepController(c, 0.0, 0.1, in);
   ASSERT_NE(c.state().phihat, smallTcac().adaptation.phihat0);
   c.reset();
   EXPECT_EQ(c.state().phihat, smallTcac().adaptation.phihat0);

@@ -66,7 +66,7 @@ TEST(StewartModel, TaskRatesMapToLegRates) {
     model.setTaskState(q, qd);
     const StewartVector6 Ld = control::stewartLegJacobian(g, q) * qd;
     EXPECT_LT((model.legRates() - Ld).norm(), 1e-10 * (1 + Ld.norm()));
-    EXPECT_LT((model.measureTask().qd - qd).norm(), 1e-10);
+    EXPECT_LT((model.measureTask().qdot - qd).norm(), 1e-10);
   }
 }
 
@@ -131,12 +131,12 @@ double worstRateMismatch(double dt, double t_end) {
     // leg rates up to ~0.5 m/s: the relative mismatch measured here is about
     // 0.15 s/m x max|L'| x dt, so faster motion needs a smaller dt for the same bound.
     StewartVector6 F = control::stewartGravityVector(g, s.q, 9.81);
-    for (int a = 0; a < 6; ++a) F(a) += 1e3 * std::sin(0.5 * (a + 1) * t + a) - 4e3 * s.qd(a);
+    for (int a = 0; a < 6; ++a) F(a) += 1e3 * std::sin(0.5 * (a + 1) * t + a) - 4e3 * s.qdot(a);
     model.addLegForces(control::stewartLegJacobian(g, s.q).transpose().fullPivLu().solve(F));
     world.step();
     const auto s1 = model.measureTask(&q_prev);
     const StewartVector6 Ld = model.legRates();
-    const StewartVector6 Ld_analytic = control::stewartLegJacobian(g, s1.q) * s1.qd;
+    const StewartVector6 Ld_analytic = control::stewartLegJacobian(g, s1.q) * s1.qdot;
     worst = std::max(worst, (Ld - Ld_analytic).cwiseAbs().maxCoeff());
     largest_rate = std::max(largest_rate, Ld.cwiseAbs().maxCoeff());
   }

@@ -134,7 +134,7 @@ void expectFreeFall(const WorldConfig& c, int steps) {
   const double g = -c.gravity.z();
   // Constant acceleration: q' = -g t exactly in exact arithmetic for any integrator that
   // adds a' dt per step; rounding over `steps` additions of ~1e-2 stays below 1e-12.
-  EXPECT_NEAR(body.qd()(0), -g * t, 1e-12 * std::max(1.0, g * t)) << "dt " << c.dt << ", " << steps << " steps";
+  EXPECT_NEAR(body.qdot()(0), -g * t, 1e-12 * std::max(1.0, g * t)) << "dt " << c.dt << ", " << steps << " steps";
   // Position: within first-order integration error of -g t^2 / 2 (semi-implicit Euler is
   // off by exactly g dt t / 2). The margin is rounding: q sums `steps` (<= 1500) terms,
   // about steps * eps ~ 3e-13 relative to |q|, so 1e-12 * g t^2 covers it.

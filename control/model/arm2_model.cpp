@@ -71,13 +71,13 @@ Eigen::Matrix2d computeArm2MassMatrixDerivativeQ2(const Arm2Model& model, double
 }
 
 Eigen::Matrix2d computeArm2CoriolisMatrix(const Arm2Model& model, double m_p, const Eigen::Vector2d& q,
-                                          const Eigen::Vector2d& qd) {
+                                          const Eigen::Vector2d& qdot) {
   const Arm2Lumped c = computeArm2Lumped(model, m_p);
   const double s2 = std::sin(q(1));
   Eigen::Matrix2d C;
-  C(0, 0) = -c.m3bar * qd(1) * s2;
-  C(0, 1) = -c.m3bar * (qd(0) + qd(1)) * s2;
-  C(1, 0) = c.m3bar * qd(0) * s2;
+  C(0, 0) = -c.m3bar * qdot(1) * s2;
+  C(0, 1) = -c.m3bar * (qdot(0) + qdot(1)) * s2;
+  C(1, 0) = c.m3bar * qdot(0) * s2;
   C(1, 1) = 0.0;
   return C;
 }
@@ -123,8 +123,8 @@ Eigen::Matrix2d computeArm2TipJacobian(const Arm2Model& model, const Eigen::Vect
 }
 
 double computeArm2KineticEnergy(const Arm2Model& model, double m_p, const Eigen::Vector2d& q,
-                                const Eigen::Vector2d& qd) {
-  return 0.5 * qd.dot(computeArm2MassMatrix(model, m_p, q) * qd);
+                                const Eigen::Vector2d& qdot) {
+  return 0.5 * qdot.dot(computeArm2MassMatrix(model, m_p, q) * qdot);
 }
 
 double computeArm2PotentialEnergy(const Arm2Model& model, double m_p, const Eigen::Vector2d& q) {

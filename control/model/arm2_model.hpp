@@ -68,7 +68,7 @@ Eigen::Matrix2d computeArm2MassMatrixDerivativeQ2(const Arm2Model& model, double
 /// Coriolis/centrifugal matrix C(q, q') of (5.1) as printed [kg m^2 / s]; with it
 /// M'(q) - 2 C(q, q') is skew-symmetric.
 Eigen::Matrix2d computeArm2CoriolisMatrix(const Arm2Model& model, double m_p, const Eigen::Vector2d& q,
-                                          const Eigen::Vector2d& qd);
+                                          const Eigen::Vector2d& qdot);
 
 /// Gravity torques G(q) = G0(q) + Phi(q) m_p of (5.1) [N m].
 Eigen::Vector2d computeArm2Gravity(const Arm2Model& model, double m_p, const Eigen::Vector2d& q);
@@ -87,7 +87,7 @@ Eigen::Matrix2d computeArm2TipJacobian(const Arm2Model& model, const Eigen::Vect
 
 /// Kinetic energy 1/2 q'^T M(q) q' [J].
 double computeArm2KineticEnergy(const Arm2Model& model, double m_p, const Eigen::Vector2d& q,
-                                const Eigen::Vector2d& qd);
+                                const Eigen::Vector2d& qdot);
 
 /// Gravitational potential energy relative to joint 1 [J]: links and payload.
 double computeArm2PotentialEnergy(const Arm2Model& model, double m_p, const Eigen::Vector2d& q);

@@ -37,21 +37,24 @@ void checkFiniteEntries(const Eigen::MatrixBase<Derived>& m, const std::string& 
   }
 }
 
-/// The arguments every Stewart controller's step() takes (t, dt and a
-/// StewartControllerInput): t finite, dt finite and > 0, every input entry finite.
-/// @throws std::invalid_argument naming `who` and the argument.
-template <typename Input>
-void checkStepArguments(const char* who, double t, double dt, const Input& in) {
-  const std::string w(who);
-  if (!std::isfinite(t)) {
-    throw std::invalid_argument(w + ": t is not finite");
-  }
+/// dt of a controller's advance(): finite and > 0. @throws std::invalid_argument naming `who`.
+inline void checkTimeStep(const char* who, double dt) {
   if (!std::isfinite(dt) || !(dt > 0.0)) {
-    throw std::invalid_argument(w + ": dt must be finite and > 0, got " + std::to_string(dt));
+    throw std::invalid_argument(std::string(who) + ": dt must be finite and > 0, got " + std::to_string(dt));
+  }
+}
+
+/// The input every Stewart controller's computeOutput() takes (a StewartControllerInput):
+/// t and every entry finite. @throws std::invalid_argument naming `who` and the entry.
+template <typename Input>
+void checkStepArguments(const char* who, const Input& in) {
+  const std::string w(who);
+  if (!std::isfinite(in.t)) {
+    throw std::invalid_argument(w + ": t is not finite");
   }
   checkFiniteEntries(in.q, w + ": input q");
   checkFiniteEntries(in.qdot, w + ": input qdot");
-  checkFiniteEntries(in.qd, w + ": input qd");
+  checkFiniteEntries(in.q_des, w + ": input q_des");
   checkFiniteEntries(in.J_L_q, w + ": input J_L_q");
   checkFiniteEntries(in.Y_q, w + ": input Y_q");
 }

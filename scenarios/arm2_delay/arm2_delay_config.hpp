@@ -301,7 +301,7 @@ inline control::Arm2L2Params toArm2L2Params(const Arm2DelayConfig& cfg, double d
                       c.gradient_theta + "\")");
   }
   p.thetahat_initial = c.thetahat_initial;
-  p.qd_initial = Eigen::Vector2d::Zero();  // at rest before t = 0 (see CaseConfig)
+  p.qdot_initial = Eigen::Vector2d::Zero();  // at rest before t = 0 (see CaseConfig)
   return p;
 }
 

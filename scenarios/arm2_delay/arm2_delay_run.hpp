@@ -5,7 +5,7 @@
 // measured metrics (including the dissipation inequality (4.11)) and the outputs.
 //
 // One step k (t_k = k dt), in this order:
-//   measure q, q' from Bullet -> divergence check -> controller.step(t_k, q, q') -> tau_k
+//   measure q, q' from Bullet -> divergence check -> controller.computeOutput({t_k, q, q'}), advance(dt) -> tau_k
 //   -> metrics and CSV row for sample k -> apply sat(tau_k) + w_k for [t_k, t_k + dt) -> Bullet step.
 // The controller delays q' and thetahat itself (delay lines); tau_k reaches the joints at the
 // same step (see control/arm2_l2_controller.hpp, "Input delay").
@@ -243,7 +243,7 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
   // V(t): history integral through a delay line on the cumulative integral C(s) = int_{-h}^{s} c,
   // which is c0 (s + h) on the initial function (at rest at X0's position, thetahat = phi).
   const control::Vector5d x_phi =
-      control::computeArm2HamiltonianGradient(model, params, theta, q_init, params.qd_initial, params.thetahat_initial);
+      control::computeArm2HamiltonianGradient(model, params, theta, q_init, params.qdot_initial, params.thetahat_initial);
   const double c0 = x_phi.dot(params.Q * x_phi);
   control::DelayLine cumulative(1, dt, run.delay, [c0, h = run.delay](double s) {
     return Eigen::VectorXd::Constant(1, c0 * (s + h));
@@ -338,14 +338,14 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
     const double t = static_cast<double>(k) * dt;
     const engine::JointMeasurement m = lockstep.measure();
     q = m.q;
-    qd = m.qd;
+    qd = m.qdot;
     checkDivergence(t);
     if (recorder) {
       scene.clear();
       plant.body->appendPlacedVisuals(scene);
       recorder->maybeCapture(t, scene);
     }
-    const control::Arm2L2Output& out = controller.step(t, q, qd);
+    const control::Arm2L2Output& out = controller.computeOutput({t, q, qd});
     const Eigen::Vector2d w = disturbanceAtStep(cfg, k);
     last_tau = out.tau;
     last_u = out.u;
@@ -366,6 +366,7 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
         throw engine::SimulationError("case '" + run.name + "': " + e.what() + "; no outputs were written");
       }
     }();
+    controller.advance(dt);
     if (applied.saturated_count > 0) ++saturated_steps;
     int_w2 += dt * w.squaredNorm();  // w held over [t_k, t_k + dt): exact
     if (bar && (k & 255) == 0) bar->update(t, static_cast<long>(k));
@@ -375,7 +376,7 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
     const double t = static_cast<double>(steps) * dt;
     const engine::JointMeasurement m = lockstep.measure();
     q = m.q;
-    qd = m.qd;
+    qd = m.qdot;
     checkDivergence(t);
     const control::Vector5d x_ce =
         control::computeArm2HamiltonianGradient(model, params, controller.thetahat(), q, qd, controller.thetahat());

@@ -202,7 +202,7 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   for (long k = 0; k <= n_steps; ++k) {
     const engine::JointMeasurement meas = lockstep.measure();
     const double t = static_cast<double>(k) * dt;  // = world time, without accumulated round-off
-    const Eigen::Vector3d q = meas.q, qd = meas.qd;
+    const Eigen::Vector3d q = meas.q, qd = meas.qdot;
     if (recorder) {
       scene.clear();
       body.appendPlacedVisuals(scene);
@@ -214,7 +214,7 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
     control::NnacInput in;
     in.t = t;
     in.q = q;
-    in.qd = qd;
+    in.qdot = qd;
     in.yd = ref.y;
     in.yd_dot = ref.y_dot;
     in.yd_ddot = ref.y_ddot;
@@ -266,7 +266,7 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
     const control::NnacState& st = controller.state();
     if (csv && (k % config.simulation.csv_every == 0 || k == n_steps)) {
       std::vector<double> v{t};
-      for (const Eigen::Vector3d* x : {&in.yd, &in.q, &in.qd}) v.insert(v.end(), x->data(), x->data() + 3);
+      for (const Eigen::Vector3d* x : {&in.yd, &in.q, &in.qdot}) v.insert(v.end(), x->data(), x->data() + 3);
       const Eigen::Vector3d tau_row = result.tau.row(row).transpose();
       v.insert(v.end(), tau_row.data(), tau_row.data() + 3);
       v.insert(v.end(), out.e1.data(), out.e1.data() + 3);

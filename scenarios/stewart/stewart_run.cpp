@@ -18,8 +18,6 @@
 #include <limits>
 #include <optional>
 #include <sstream>
-#include <type_traits>
-#include <variant>
 
 namespace fbsim::scenario {
 namespace {
@@ -62,71 +60,50 @@ control::StewartDesiredMotion modelCheckDesired(const StewartModelCheck& m, doub
   return d;
 }
 
-// The three controllers share one step signature; this picks one by run name.
-enum class ControllerKind { kTcac, kAc, kComputedTorque };
+// What the run reports of its controller, per controller type (both satisfy
+// control::Controller and share StewartControllerInput / Output / State).
+double tauLimitOf(const control::StewartAdaptiveController& c) { return c.gains().actuator.tau_max; }
+double tauLimitOf(const control::StewartComputedTorqueController& c) { return c.params().actuator.tau_max; }
+/// Bound (39); NaN for the computed-torque law, which has none.
+double bound39Of(const control::StewartAdaptiveController& c, double zeta_J, double zeta_Y) {
+  return control::computeTauBound39(c.gains(), zeta_J, zeta_Y);
+}
+double bound39Of(const control::StewartComputedTorqueController&, double, double) {
+  return std::numeric_limits<double>::quiet_NaN();
+}
+/// The adaptive law's bounds; for the computed-torque law (no adaptation) the bounds are
+/// its model's own masses.
+control::StewartAdaptiveLawParams adaptationOf(const control::StewartAdaptiveController& c) {
+  return c.gains().adaptation;
+}
+control::StewartAdaptiveLawParams adaptationOf(const control::StewartComputedTorqueController& c) {
+  control::StewartAdaptiveLawParams a;
+  a.phi_lo = a.phi_hi = a.phihat0 = control::stewartMassParameters(c.model());
+  return a;
+}
+/// The computed-torque controller's model terms, or nullptr.
+const control::StewartComputedTorqueTerms* modelTermsOf(const control::StewartAdaptiveController&) { return nullptr; }
+const control::StewartComputedTorqueTerms* modelTermsOf(const control::StewartComputedTorqueController& c) {
+  return &c.lastTerms();
+}
 
-class AnyController {
- public:
-  AnyController(const StewartScenarioConfig& c, const std::string& gain_set, ControllerKind kind,
-                const control::StewartGeometry& model)
-      : impl_(make(c, gain_set, kind, model)) {}
-  control::StewartControllerOutput step(double t, double dt, const control::StewartControllerInput& in) {
-    return std::visit([&](auto& c) { return c.step(t, dt, in); }, impl_);
-  }
-  const control::StewartControllerState& state() const {
-    return std::visit([](const auto& c) -> const control::StewartControllerState& { return c.state(); }, impl_);
-  }
-  double tauMax() const {
-    return std::visit([](const auto& c) { return c.params().actuator.tau_max; }, impl_);
-  }
-  /// Bound (39); NaN for the computed-torque law, which has none.
-  double bound39(double zeta_J, double zeta_Y) const {
-    return std::visit(
-        [&](const auto& c) {
-          if constexpr (std::is_same_v<std::decay_t<decltype(c)>, control::StewartComputedTorqueController>)
-            return std::numeric_limits<double>::quiet_NaN();
-          else
-            return control::computeTauBound39(c.params(), zeta_J, zeta_Y);
-        },
-        impl_);
-  }
-  /// The adaptive law's bounds; for the computed-torque law (no adaptation) the bounds
-  /// are its model's own masses.
-  control::StewartAdaptiveLawParams adaptation() const {
-    return std::visit(
-        [](const auto& c) {
-          if constexpr (std::is_same_v<std::decay_t<decltype(c)>, control::StewartComputedTorqueController>) {
-            control::StewartAdaptiveLawParams a;
-            a.phi_lo = a.phi_hi = a.phihat0 = control::stewartMassParameters(c.model());
-            return a;
-          } else {
-            return c.params().adaptation;
-          }
-        },
-        impl_);
-  }
-  /// The computed-torque controller, or nullptr.
-  const control::StewartComputedTorqueController* computedTorque() const {
-    return std::get_if<control::StewartComputedTorqueController>(&impl_);
-  }
-
- private:
-  using Impl = std::variant<control::TcacController, control::AcController, control::StewartComputedTorqueController>;
-  static Impl make(const StewartScenarioConfig& c, const std::string& gain_set, ControllerKind kind,
-                   const control::StewartGeometry& model) {
-    if (kind == ControllerKind::kTcac) return Impl(std::in_place_type<control::TcacController>, c.tcacParams(gain_set));
-    if (kind == ControllerKind::kAc) return Impl(std::in_place_type<control::AcController>, c.acParams(gain_set));
-    control::StewartComputedTorqueParams p = c.model_check.computed_torque;
-    p.gravity = c.gravity;
-    control::StewartDynamicsOptions o;
-    o.gravity = c.gravity;
-    Impl impl(std::in_place_type<control::StewartComputedTorqueController>, p, model, o);
-    std::get<control::StewartComputedTorqueController>(impl).setDesiredTrajectory(
-        [m = c.model_check](double t) { return modelCheckDesired(m, t); });
-    return impl;
-  }
-  Impl impl_;
+/// What one run is, built by runStewart before the loop.
+struct StewartRunSetup {
+  const StewartScenarioConfig& config;
+  std::string gain_set, run_name, full_name;
+  bool model_check = false, tcac = false, with_impulse = false;
+  const control::StewartGeometry& geometry;  ///< what the controller and the model believe
+  double t_end = 0.0;
+  engine::World& world;
+  engine::StewartModel& model;
+  StewartVector6 q_initial;
+  std::filesystem::path out_dir;
+  engine::FrameRecorder* recorder = nullptr;
+  bool show_progress = false;
 };
+
+template <control::Controller C>
+StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup);
 
 }  // namespace
 
@@ -143,8 +120,6 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   const std::string full_name = gain_set + "/" + run_name;
   const bool tcac = run_name.rfind("tcac", 0) == 0;
   const bool with_impulse = run_name.find("_impulse") != std::string::npos;
-  const ControllerKind kind = model_check ? ControllerKind::kComputedTorque
-                                          : (tcac ? ControllerKind::kTcac : ControllerKind::kAc);
   // `geometry` is what the controllers and the analytic model believe; `plant` is what
   // Bullet simulates (the same, unless a fault says otherwise).
   const auto geometry =
@@ -169,7 +144,43 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   mo.enforce_leg_limits = config.enforce_leg_limits || config.leg_stroke_limits;
   mo.leg_stroke_limits = config.leg_stroke_limits;
   engine::StewartModel model(plant, world, mo);
-  AnyController controller(config, gain_set, kind, geometry);
+  const StewartRunSetup setup{config, gain_set, run_name, full_name, model_check, tcac, with_impulse, geometry,
+                              t_end, world, model, mo.q_initial, out_dir, recorder, show_progress};
+  if (model_check) {
+    control::StewartComputedTorqueParams p = config.model_check.computed_torque;
+    p.gravity = config.gravity;
+    control::StewartDynamicsOptions o;
+    o.gravity = config.gravity;
+    control::StewartComputedTorqueController controller(p, geometry, o);
+    controller.setDesiredTrajectory([m = config.model_check](double t) { return modelCheckDesired(m, t); });
+    return runStewartWith(controller, setup);
+  }
+  if (tcac) {
+    control::StewartAdaptiveController controller(config.tcacParams(gain_set));
+    return runStewartWith(controller, setup);
+  }
+  control::StewartAdaptiveController controller(config.acParams(gain_set));
+  return runStewartWith(controller, setup);
+}
+
+namespace {
+
+template <control::Controller C>
+StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
+  const StewartScenarioConfig& config = setup.config;
+  const std::string& gain_set = setup.gain_set;
+  const std::string& run_name = setup.run_name;
+  const std::string& full_name = setup.full_name;
+  const bool model_check = setup.model_check;
+  const bool tcac = setup.tcac;
+  const bool with_impulse = setup.with_impulse;
+  const control::StewartGeometry& geometry = setup.geometry;
+  const double t_end = setup.t_end;
+  engine::World& world = setup.world;
+  engine::StewartModel& model = setup.model;
+  const std::filesystem::path& out_dir = setup.out_dir;
+  engine::FrameRecorder* recorder = setup.recorder;
+  const bool show_progress = setup.show_progress;
 
   // The pose the error is measured against: the set point, or the model check's reference.
   const StewartVector6 qd_fixed = toVector6(config.qd);
@@ -201,7 +212,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   double max_abs_tau_cmd = 0.0, max_abs_tau = 0.0, max_abs_tau_applied = 0.0, max_abs_tau_impulse = 0.0;
   std::optional<double> first_cmd_above_limit;
   std::array<std::optional<double>, 6> first_saturation;
-  const double tau_limit = controller.tauMax();
+  const double tau_limit = tauLimitOf(controller);
   double cond_min = INFINITY, cond_max = 0.0, cond_max_t = 0.0;
   double zeta_J = 0.0, zeta_Y = 0.0;
   double leg_min = INFINITY, leg_max = 0.0;
@@ -224,7 +235,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   StewartVector6 pending_accel = StewartVector6::Zero(), pending_qdot = StewartVector6::Zero();
 
   control::StewartKinematicsData kin;
-  StewartVector6 q_prev = mo.q_initial;
+  StewartVector6 q_prev = setup.q_initial;
   std::vector<engine::PlacedGeometry> scene;
   const auto wall_start = std::chrono::steady_clock::now();
   long k = 0;
@@ -234,9 +245,9 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     q_prev = s.q;
     const StewartVector6 qd = desiredAt(t);
     const StewartVector6 e = s.q - qd;
-    if (k > 0 && s.qd.allFinite()) {
+    if (k > 0 && s.qdot.allFinite()) {
       if (has_pending) {
-        const StewartVector6 a_bullet = (s.qd - pending_qdot) / config.dt;
+        const StewartVector6 a_bullet = (s.qdot - pending_qdot) / config.dt;
         const double r = (a_bullet - pending_accel).norm();
         residual_sq += r * r;
         accel_sq += pending_accel.squaredNorm();
@@ -253,7 +264,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     // up to this sample are kept, the summary says why and when.
     {
       std::ostringstream why;
-      if (!s.q.allFinite() || !s.qd.allFinite()) {
+      if (!s.q.allFinite() || !s.qdot.allFinite()) {
         why << "the state became non-finite";
       } else if (e.cwiseAbs().maxCoeff() > config.divergence_limit) {
         why << "diverged: |q - qd| = " << e.cwiseAbs().maxCoeff() << " exceeds divergence_limit " << config.divergence_limit;
@@ -290,12 +301,12 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
       // Bullet's leg rates against the given Jacobian times Bullet's task rates.
       const StewartVector6 Ld = model.legRates();
       leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
-      jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qd).cwiseAbs().maxCoeff());
+      jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qdot).cwiseAbs().maxCoeff());
     }
-    control::StewartControllerInput in{s.q, s.qd, qd, J_given, Y};
+    const control::StewartControllerInput in{t, s.q, s.qdot, qd, J_given, Y};
     control::StewartControllerOutput out;
     try {
-      out = controller.step(t, config.dt, in);
+      out = controller.computeOutput(in);
     } catch (const std::domain_error& err) {
       stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
       stopped_at = t;
@@ -337,12 +348,12 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
     }
     max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
     model.addLegForces(tau_applied);
-    if (const auto* ct = controller.computedTorque()) {
+    if (const auto* terms = modelTermsOf(controller)) {
       // The analytic model's acceleration under the force Bullet receives, with the model's
       // own (correct) J_L: compared with Bullet's at the next sample.
-      const auto& m = ct->lastTerms().model;
-      pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qd - m.G);
-      pending_qdot = s.qd;
+      const auto& m = terms->model;
+      pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qdot - m.G);
+      pending_qdot = s.qdot;
       has_pending = true;
     }
 
@@ -359,6 +370,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
       csv.row(row);
     }
     world.step();
+    controller.advance(config.dt);
     double drift = 0.0;
     try {
       drift = model.projectLoops(config.loop_projection).position_error_before;
@@ -383,9 +395,9 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   for (int a = 0; a < 6; ++a) conv_tight.push_back(computeSettlingTime(ts, E.col(a), 1e-3));
   const Eigen::VectorXd iae = computeIae(ts, E);
   const auto& st = controller.state();
-  const auto& adapt = controller.adaptation();
+  const auto adapt = adaptationOf(controller);
   const double tau_max = tau_limit;
-  const double bound = controller.bound39(zeta_J, zeta_Y);
+  const double bound = bound39Of(controller, zeta_J, zeta_Y);
 
   Json summary;
   summary["run"] = full_name;
@@ -568,8 +580,6 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   result.steps_per_second = wall > 0 ? static_cast<double>(k) / wall : 0.0;
   return result;
 }
-
-namespace {
 
 const char* const kClaimConvergence = "TCAC converges faster than AC";
 const char* const kClaimRecovery = "TCAC recovers from the impulse better than AC";
