@@ -35,6 +35,7 @@
 #include "scenarios/common/metrics.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/progress.hpp"
+#include "scenarios/common/run_loop.hpp"
 
 #include <Eigen/Core>
 
@@ -211,75 +212,113 @@ inline Json vec2(const Eigen::Vector2d& v) { return Json::array({roundForOutput(
 inline Json optionalNumber(double v) { return std::isfinite(v) ? Json(roundForOutput(v)) : Json(nullptr); }
 }  // namespace detail
 
-/// Runs one case. Writes case_dir/data.csv and case_dir/summary.json when case_dir is not
-/// empty (the caller stages the folder). Shows progress on a terminal when `progress`.
-/// data.csv columns: t, q1, q2, q0_1, q0_2 (target), qd1, qd2, tau1, tau2 (applied over the
-/// step from t; the last row repeats the last step's), u1, u2 (the L2 part of tau),
-/// thetahat, theta (true payload), w1, w2, z1, z2, H and V (at the true payload).
-/// @throws engine::SimulationError with the case name and time when the state becomes
-///         non-finite or max_i |q_i - q0_i| exceeds metrics.divergence_bound;
-///         ConfigError / engine::ModelError from the plant.
-inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& run,
-                                  const std::filesystem::path& case_dir, bool progress,
-                                  engine::FrameRecorder* recorder = nullptr) {
-  validateArm2DelayConfig(cfg);
-  const control::Arm2Model model = toArm2Model(cfg.arm);
-  const control::Arm2L2Params params = toArm2L2Params(cfg, run.delay);
-  const double theta = cfg.plant.payload_mass;  // the truth: metrics only, never the controller
-  control::Arm2L2Controller controller(model, params);
+namespace detail {
 
-  Arm2Plant plant = buildArm2Plant(cfg);
-  const Eigen::Vector2d q_init(run.x0[0], run.x0[1]);
-  const Eigen::Vector2d qd_init(run.x0[2], run.x0[3]);
-  plant.body->setState(q_init, qd_init);
-  const double limit = cfg.plant.effort_limit > 0.0 ? cfg.plant.effort_limit : std::numeric_limits<double>::infinity();
-  engine::JointLockstep lockstep(*plant.world, *plant.body, Eigen::VectorXd::Constant(2, limit));
-
-  const auto steps = static_cast<std::int64_t>(std::llround(cfg.t_end / cfg.dt));
-  const double dt = cfg.dt;
-  const double gamma2 = params.gamma * params.gamma;
-  const Eigen::Vector2d r_weight = params.k_d1.array() - 1.0 / (2.0 * gamma2);  // R - gd gd'/(2 gamma^2), momentum block
-
-  // V(t): history integral through a delay line on the cumulative integral C(s) = int_{-h}^{s} c,
-  // which is c0 (s + h) on the initial function (at rest at X0's position, thetahat = phi).
-  const control::Vector5d x_phi =
-      control::computeArm2HamiltonianGradient(model, params, theta, q_init, params.qdot_initial, params.thetahat_initial);
-  const double c0 = x_phi.dot(params.Q * x_phi);
-  control::DelayLine cumulative(1, dt, run.delay, [c0, h = run.delay](double s) {
-    return Eigen::VectorXd::Constant(1, c0 * (s + h));
-  });
-  Eigen::VectorXd scratch(1);
-
-  std::unique_ptr<CsvWriter> csv;
-  if (!case_dir.empty()) {
-    std::filesystem::create_directories(case_dir);
-    csv = std::make_unique<CsvWriter>(case_dir / "data.csv",
-                                      std::vector<std::string>{"t", "q1", "q2", "q0_1", "q0_2", "qd1", "qd2", "tau1", "tau2",
-                                                               "u1", "u2", "thetahat", "theta", "w1", "w2", "z1", "z2",
-                                                               "H", "V"});
+/// One arm2_delay case on the common lockstep loop (scenarios/common/run_loop.hpp): the
+/// Bullet arm behind a JointLockstep (effort bound, the square disturbance w added), the
+/// controller of control/arm2_l2_controller, and the case's recorder: every sample's
+/// dissipation bookkeeping of (4.8)-(4.11) at the true payload, the error and thetahat
+/// series, every csv_every-th CSV row. A diverging state is an error (nothing is written).
+struct Arm2CaseRun {
+  Arm2CaseRun(const Arm2DelayConfig& cfg_in, const CaseConfig& run_in, const control::Arm2Model& model_in,
+              const control::Arm2L2Params& params_in, double theta_in, control::Arm2L2Controller& controller_in,
+              Arm2Plant& plant_in, engine::JointLockstep& lockstep_in, const Eigen::Vector2d& q_init,
+              const Eigen::Vector2d& qd_init, CsvWriter* csv_in, Arm2CaseResult& res_in)
+      : cfg(cfg_in), run(run_in), model(model_in), params(params_in), theta(theta_in), controller(controller_in),
+        plant(plant_in), lockstep(lockstep_in), csv(csv_in), res(res_in), dt(cfg_in.dt),
+        gamma2(params_in.gamma * params_in.gamma),
+        r_weight(params_in.k_d1.array() - 1.0 / (2.0 * gamma2)),
+        // V(t): history integral through a delay line on the cumulative integral
+        // C(s) = int_{-h}^{s} c, which is c0 (s + h) on the initial function (at rest at X0's
+        // position, thetahat = phi).
+        c0([&] {
+          const control::Vector5d x_phi = control::computeArm2HamiltonianGradient(
+              model_in, params_in, theta_in, q_init, params_in.qdot_initial, params_in.thetahat_initial);
+          return x_phi.dot(params_in.Q * x_phi);
+        }()),
+        cumulative(1, cfg_in.dt, run_in.delay,
+                   [c = c0, h = run_in.delay](double s) { return Eigen::VectorXd::Constant(1, c * (s + h)); }),
+        q(q_init),
+        qd(qd_init) {
+    res.max_weak_residual = -std::numeric_limits<double>::infinity();
+    res.max_sharp_residual = -std::numeric_limits<double>::infinity();
   }
-  std::unique_ptr<Progress> bar;
-  if (progress) bar = std::make_unique<Progress>("arm2_delay " + run.name, cfg.t_end);
 
-  Arm2CaseResult res;
-  res.t.reserve(static_cast<std::size_t>(steps + 1));
-  res.error_inf.reserve(static_cast<std::size_t>(steps + 1));
-  res.thetahat.reserve(static_cast<std::size_t>(steps + 1));
+  const Arm2DelayConfig& cfg;
+  const CaseConfig& run;
+  const control::Arm2Model& model;
+  const control::Arm2L2Params& params;
+  double theta;  ///< the true payload: metrics only, never the controller
+  control::Arm2L2Controller& controller;
+  Arm2Plant& plant;
+  engine::JointLockstep& lockstep;
+  CsvWriter* csv;
+  Arm2CaseResult& res;
+  double dt;
+  double gamma2;
+  Eigen::Vector2d r_weight;  ///< R - gd gd'/(2 gamma^2), momentum block
+  double c0;
+  control::DelayLine cumulative;
+  Eigen::VectorXd scratch = Eigen::VectorXd::Zero(1);
+  // Running integrals and extremes.
   double int_z2 = 0.0, int_w2 = 0.0, int_r = 0.0, cum = 0.0;
   double prev_z2 = 0.0, prev_r = 0.0, prev_c = 0.0;
   double V0 = 0.0, V = 0.0;
-  res.max_weak_residual = -std::numeric_limits<double>::infinity();
-  res.max_sharp_residual = -std::numeric_limits<double>::infinity();
   double t_weak = 0.0, t_sharp = 0.0;
   Eigen::Vector2d max_tau = Eigen::Vector2d::Zero(), max_tau_t = Eigen::Vector2d::Zero();
   Eigen::Vector2d max_u = Eigen::Vector2d::Zero();
   int saturated_steps = 0;
-  std::vector<double> row(19);
-  Eigen::VectorXd tau_cmd(2), w_cmd(2);
-  Eigen::Vector2d q = q_init, qd = qd_init, last_tau = Eigen::Vector2d::Zero(), last_u = Eigen::Vector2d::Zero();
+  std::vector<double> row = std::vector<double>(19);
+  Eigen::VectorXd tau_cmd = Eigen::VectorXd::Zero(2), w_cmd = Eigen::VectorXd::Zero(2);
+  // The latest sample.
+  Eigen::Vector2d q, qd, last_tau = Eigen::Vector2d::Zero(), last_u = Eigen::Vector2d::Zero();
 
-  // Sample bookkeeping shared by the loop and the final sample.
-  auto sample = [&](std::int64_t k, double t, const Eigen::Vector2d& z, const Eigen::Vector2d& w_k, double thetahat_k) {
+  double time(std::int64_t k) const { return static_cast<double>(k) * dt; }
+  bool measure(std::int64_t, double t) {
+    const engine::JointMeasurement m = lockstep.measure();
+    q = m.q;
+    qd = m.qdot;
+    checkDivergence(t);
+    return true;
+  }
+  void appendVisuals(std::vector<engine::PlacedGeometry>& scene) const { plant.body->appendPlacedVisuals(scene); }
+  control::Arm2L2Input input(std::int64_t, double t) const { return {t, q, qd}; }
+  bool controllerFailed(const std::exception&, double) { return false; }
+  bool act(std::int64_t k, double t, const control::Arm2L2Output& out) {
+    const Eigen::Vector2d w = disturbanceAtStep(cfg, k);
+    last_tau = out.tau;
+    last_u = out.u;
+    sample(k, t, out.z, w, out.thetahat);
+    for (int i = 0; i < 2; ++i) {
+      if (std::abs(out.tau(i)) > max_tau(i)) {
+        max_tau(i) = std::abs(out.tau(i));
+        max_tau_t(i) = t;
+      }
+      max_u(i) = std::max(max_u(i), std::abs(out.u(i)));
+    }
+    tau_cmd = out.tau;
+    w_cmd = w;
+    const engine::LockstepStep applied = [&] {
+      try {
+        return lockstep.advance(tau_cmd, w_cmd);
+      } catch (const engine::SimulationError& e) {
+        throw engine::SimulationError("case '" + run.name + "': " + e.what() + "; no outputs were written");
+      }
+    }();
+    if (applied.saturated_count > 0) ++saturated_steps;
+    int_w2 += dt * w.squaredNorm();  // w held over [t_k, t_k + dt): exact
+    return true;
+  }
+  void advance(std::int64_t, double) {}
+  // Final sample at t_N (no control step: tau and u columns repeat the last applied values).
+  void finish(std::int64_t k, double t) {
+    const control::Vector5d x_ce =
+        control::computeArm2HamiltonianGradient(model, params, controller.thetahat(), q, qd, controller.thetahat());
+    sample(k, t, control::computeArm2PenaltyOutput(params, x_ce), disturbanceAtStep(cfg, k), controller.thetahat());
+  }
+
+  // Sample k's record: the dissipation bookkeeping, the series, the CSV row.
+  void sample(std::int64_t k, double t, const Eigen::Vector2d& z, const Eigen::Vector2d& w_k, double thetahat_k) {
     const control::Vector5d x = control::computeArm2HamiltonianGradient(model, params, theta, q, qd, thetahat_k);
     const double c = x.dot(params.Q * x);
     const double H = control::computeArm2Hamiltonian(model, params, theta, q, qd, thetahat_k);
@@ -318,9 +357,8 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
              last_u(0), last_u(1),   thetahat_k, theta, w_k(0), w_k(1), z(0), z(1), H, V};
       csv->row(row);
     }
-    return H;
-  };
-  auto checkDivergence = [&](double t) {
+  }
+  void checkDivergence(double t) const {
     const double e = (q - params.q0).cwiseAbs().maxCoeff();
     if (!q.allFinite() || !qd.allFinite() || e > cfg.metrics.divergence_bound) {
       std::ostringstream os;
@@ -329,64 +367,70 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
          << "], q' = [" << qd.transpose() << "]); no outputs were written";
       throw engine::SimulationError(os.str());
     }
-  };
+  }
+};
+static_assert(LockstepRun<Arm2CaseRun, control::Arm2L2Controller>);
+
+}  // namespace detail
+
+/// Runs one case. Writes case_dir/data.csv and case_dir/summary.json when case_dir is not
+/// empty (the caller stages the folder). Shows progress on a terminal when `progress`.
+/// data.csv columns: t, q1, q2, q0_1, q0_2 (target), qd1, qd2, tau1, tau2 (applied over the
+/// step from t; the last row repeats the last step's), u1, u2 (the L2 part of tau),
+/// thetahat, theta (true payload), w1, w2, z1, z2, H and V (at the true payload).
+/// @throws engine::SimulationError with the case name and time when the state becomes
+///         non-finite or max_i |q_i - q0_i| exceeds metrics.divergence_bound;
+///         ConfigError / engine::ModelError from the plant.
+inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& run,
+                                  const std::filesystem::path& case_dir, bool progress,
+                                  engine::FrameRecorder* recorder = nullptr) {
+  validateArm2DelayConfig(cfg);
+  const control::Arm2Model model = toArm2Model(cfg.arm);
+  const control::Arm2L2Params params = toArm2L2Params(cfg, run.delay);
+  const double theta = cfg.plant.payload_mass;  // the truth: metrics only, never the controller
+  control::Arm2L2Controller controller(model, params);
+
+  Arm2Plant plant = buildArm2Plant(cfg);
+  const Eigen::Vector2d q_init(run.x0[0], run.x0[1]);
+  const Eigen::Vector2d qd_init(run.x0[2], run.x0[3]);
+  plant.body->setState(q_init, qd_init);
+  const double limit = cfg.plant.effort_limit > 0.0 ? cfg.plant.effort_limit : std::numeric_limits<double>::infinity();
+  engine::JointLockstep lockstep(*plant.world, *plant.body, Eigen::VectorXd::Constant(2, limit));
+
+  const auto steps = static_cast<std::int64_t>(std::llround(cfg.t_end / cfg.dt));
+  const double dt = cfg.dt;
+
+  std::unique_ptr<CsvWriter> csv;
+  if (!case_dir.empty()) {
+    std::filesystem::create_directories(case_dir);
+    csv = std::make_unique<CsvWriter>(case_dir / "data.csv",
+                                      std::vector<std::string>{"t", "q1", "q2", "q0_1", "q0_2", "qd1", "qd2", "tau1", "tau2",
+                                                               "u1", "u2", "thetahat", "theta", "w1", "w2", "z1", "z2",
+                                                               "H", "V"});
+  }
+  std::unique_ptr<Progress> bar;
+  if (progress) bar = std::make_unique<Progress>("arm2_delay " + run.name, cfg.t_end);
+
+  Arm2CaseResult res;
+  res.t.reserve(static_cast<std::size_t>(steps + 1));
+  res.error_inf.reserve(static_cast<std::size_t>(steps + 1));
+  res.thetahat.reserve(static_cast<std::size_t>(steps + 1));
+  detail::Arm2CaseRun loop(cfg, run, model, params, theta, controller, plant, lockstep, q_init, qd_init, csv.get(), res);
 
   const auto wall_start = std::chrono::steady_clock::now();
-  std::vector<engine::PlacedGeometry> scene;  // frames for --frames, drawn at the recorder's rate
   const std::clock_t cpu_start = std::clock();
-  for (std::int64_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const engine::JointMeasurement m = lockstep.measure();
-    q = m.q;
-    qd = m.qdot;
-    checkDivergence(t);
-    if (recorder) {
-      scene.clear();
-      plant.body->appendPlacedVisuals(scene);
-      recorder->maybeCapture(t, scene);
-    }
-    const control::Arm2L2Output& out = controller.computeOutput({t, q, qd});
-    const Eigen::Vector2d w = disturbanceAtStep(cfg, k);
-    last_tau = out.tau;
-    last_u = out.u;
-    sample(k, t, out.z, w, out.thetahat);
-    for (int i = 0; i < 2; ++i) {
-      if (std::abs(out.tau(i)) > max_tau(i)) {
-        max_tau(i) = std::abs(out.tau(i));
-        max_tau_t(i) = t;
-      }
-      max_u(i) = std::max(max_u(i), std::abs(out.u(i)));
-    }
-    tau_cmd = out.tau;
-    w_cmd = w;
-    const engine::LockstepStep applied = [&] {
-      try {
-        return lockstep.advance(tau_cmd, w_cmd);
-      } catch (const engine::SimulationError& e) {
-        throw engine::SimulationError("case '" + run.name + "': " + e.what() + "; no outputs were written");
-      }
-    }();
-    controller.advance(dt);
-    if (applied.saturated_count > 0) ++saturated_steps;
-    int_w2 += dt * w.squaredNorm();  // w held over [t_k, t_k + dt): exact
-    if (bar && (k & 255) == 0) bar->update(t, static_cast<long>(k));
-  }
-  // Final sample at t_N (no control step: tau and u columns repeat the last applied values).
-  {
-    const double t = static_cast<double>(steps) * dt;
-    const engine::JointMeasurement m = lockstep.measure();
-    q = m.q;
-    qd = m.qdot;
-    checkDivergence(t);
-    const control::Vector5d x_ce =
-        control::computeArm2HamiltonianGradient(model, params, controller.thetahat(), q, qd, controller.thetahat());
-    sample(steps, t, control::computeArm2PenaltyOutput(params, x_ce), disturbanceAtStep(cfg, steps), controller.thetahat());
-  }
+  (void)runLockstep(controller, loop, {steps, dt, recorder, bar.get()});
   res.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   res.loop_cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   res.steps = steps;
-  if (bar) bar->finish();
   if (csv) csv->close();
+  const Eigen::Vector2d& q = loop.q;
+  const Eigen::Vector2d& qd = loop.qd;
+  const double gamma2 = loop.gamma2;
+  const double int_z2 = loop.int_z2, int_w2 = loop.int_w2, int_r = loop.int_r;
+  const double V0 = loop.V0, V = loop.V, t_weak = loop.t_weak, t_sharp = loop.t_sharp;
+  const Eigen::Vector2d max_tau = loop.max_tau, max_tau_t = loop.max_tau_t, max_u = loop.max_u;
+  const int saturated_steps = loop.saturated_steps;
 
   // ---- metrics ----
   const Eigen::Map<const Eigen::VectorXd> e_inf(res.error_inf.data(), static_cast<Eigen::Index>(res.error_inf.size()));

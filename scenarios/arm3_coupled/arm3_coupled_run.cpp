@@ -10,6 +10,7 @@
 #include "scenarios/common/metrics.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/progress.hpp"
+#include "scenarios/common/run_loop.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -50,6 +51,135 @@ std::vector<std::string> csvColumns() {
   }
   return c;
 }
+
+// One arm3_coupled run on the common lockstep loop (scenarios/common/run_loop.hpp): the
+// plant is the Bullet arm behind a JointLockstep (saturation, d + chi added after it), the
+// reference goes through the pre-filter, eta of (54) is integrated alongside; every sample
+// is recorded (e1, e2, tau, chi, d for the metrics; every csv_every-th in data.csv). A
+// diverging controller is an error (nothing is written).
+struct Arm3Run {
+  const Arm3CoupledConfig& config;
+  const std::string& name;
+  double dt;
+  long n_steps;
+  engine::JointLockstep& lockstep;
+  engine::MultiBody& body;
+  const control::CouplingUncertaintyModel& unc;
+  const control::DisturbanceModel& dist;
+  double& eta;
+  const control::PrefilterModel& pf;
+  control::PrefilterState& pf_state;
+  control::Arm3Controller& controller;
+  CsvWriter* csv;
+  Arm3RunResult& result;
+  Eigen::MatrixXd& e2_all;
+  Eigen::MatrixXd& chi_all;
+  Eigen::MatrixXd& d_all;
+  double& eta_max;
+  Eigen::Vector3d& tau_max_abs;
+  long& saturated_steps;
+  // Sample k's measurement and reference.
+  Eigen::Vector3d q = Eigen::Vector3d::Zero(), qd = Eigen::Vector3d::Zero(), y_r = Eigen::Vector3d::Zero();
+  control::PrefilterOutput ref;
+  control::NnacInput in;
+
+  double time(std::int64_t k) const { return static_cast<double>(k) * dt; }  // = world time, no round-off
+  bool measure(std::int64_t, double) {
+    const engine::JointMeasurement meas = lockstep.measure();
+    q = meas.q;
+    qd = meas.qdot;
+    return true;
+  }
+  void appendVisuals(std::vector<engine::PlacedGeometry>& scene) const { body.appendPlacedVisuals(scene); }
+  const control::NnacInput& input(std::int64_t, double t) {
+    y_r = config.rawReference(t);
+    control::computePrefilterOutput(pf, pf_state, y_r, ref);
+    in.t = t;
+    in.q = q;
+    in.qdot = qd;
+    in.yd = ref.y;
+    in.yd_dot = ref.y_dot;
+    in.yd_ddot = ref.y_ddot;
+    return in;
+  }
+  bool controllerFailed(const std::exception&, double) { return false; }
+  bool act(std::int64_t k, double t, const control::NnacOutput& out) {
+    record(k, t, out, true);
+    return true;
+  }
+  // The last sample: the law is evaluated and recorded, nothing is applied.
+  void finish(std::int64_t k, double t) { record(k, t, controller.computeOutput(input(k, t)), false); }
+  // Advance what is integrated alongside the arm, from start-of-step values.
+  void advance(std::int64_t, double) {
+    eta = control::stepEta(unc, eta, q, qd, dt);
+    control::stepPrefilter(pf, pf_state, y_r);
+  }
+
+  void record(std::int64_t k, double t, const control::NnacOutput& out, bool apply) {
+    const double e_norm = out.e1.norm();
+    if (!std::isfinite(e_norm) || !out.u.allFinite() || e_norm > config.evaluation.max_error_norm) {
+      std::ostringstream os;
+      os << "controller " << name << " diverged at t = " << t << " s: tracking-error norm " << e_norm
+         << " rad exceeds evaluation.max_error_norm = " << config.evaluation.max_error_norm << " rad";
+      throw engine::SimulationError(os.str());
+    }
+    const double tau_inf = out.u.cwiseAbs().maxCoeff();
+    if (tau_inf > config.evaluation.max_abs_torque || !std::isfinite(eta)) {
+      std::ostringstream os;
+      os << "controller " << name << " diverged at t = " << t << " s: control torque max |tau_i| = " << tau_inf
+         << " N m exceeds evaluation.max_abs_torque = " << config.evaluation.max_abs_torque << " N m (eta = " << eta
+         << ")";
+      throw engine::SimulationError(os.str());
+    }
+
+    // The uncertainty the plant adds this step (chi from the torque actually applied).
+    const Eigen::Vector3d d = control::computeDisturbance(dist, t);
+    Eigen::Vector3d chi = Eigen::Vector3d::Zero();
+    auto additive = [&](const Eigen::VectorXd& tau_actuator) -> Eigen::VectorXd {
+      if (config.uncertainty.apply_chi) chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, tau_actuator);
+      return d + chi;
+    };
+    if (!apply && config.uncertainty.apply_chi) {
+      chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, out.u);  // recorded, not applied
+    }
+
+    const auto row = static_cast<Eigen::Index>(k);
+    if (apply) {
+      const engine::LockstepStep step = lockstep.advance(out.u, additive);
+      if (step.saturated_count > 0) ++saturated_steps;
+      result.tau.row(row) = step.tau_actuator.transpose();
+    } else {
+      result.tau.row(row) = out.u.transpose();
+    }
+    result.t.push_back(t);
+    result.e1.row(row) = out.e1.transpose();
+    e2_all.row(row) = out.e2.transpose();
+    chi_all.row(row) = chi.transpose();
+    d_all.row(row) = d.transpose();
+    tau_max_abs = tau_max_abs.cwiseMax(result.tau.row(row).transpose().cwiseAbs());
+    eta_max = std::max(eta_max, std::abs(eta));
+
+    const control::NnacState& st = controller.state();
+    if (csv && (k % config.simulation.csv_every == 0 || k == n_steps)) {
+      std::vector<double> v{t};
+      for (const Eigen::Vector3d* x : {&in.yd, &in.q, &in.qdot}) v.insert(v.end(), x->data(), x->data() + 3);
+      const Eigen::Vector3d tau_row = result.tau.row(row).transpose();
+      v.insert(v.end(), tau_row.data(), tau_row.data() + 3);
+      v.insert(v.end(), out.e1.data(), out.e1.data() + 3);
+      v.insert(v.end(), out.e2.data(), out.e2.data() + 3);
+      v.push_back(eta);
+      v.push_back(st.r);
+      v.push_back(st.D_hat);
+      v.push_back(st.vartheta_hat);
+      v.push_back(st.Theta_hat.size() > 0 ? st.Theta_hat.norm() : 0.0);
+      v.push_back(out.s);
+      v.insert(v.end(), d.data(), d.data() + 3);
+      v.insert(v.end(), chi.data(), chi.data() + 3);
+      csv->row(v);
+    }
+  }
+};
+static_assert(LockstepRun<Arm3Run, control::Arm3Controller>);
 
 }  // namespace
 
@@ -176,7 +306,6 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   // Reference: raw signal through the pre-filter, starting at rest at y_r(0).
   const control::PrefilterModel pf = control::makePrefilterModel(config.reference.xi, config.reference.omega_n, dt);
   control::PrefilterState pf_state{config.rawReference(0.0), Eigen::VectorXd::Zero(3)};
-  control::PrefilterOutput ref;
 
   control::Arm3Controller controller(
       control::makeNnacModel(kind, config.armModel(), config.controllerParameters(), config.rbfSpec()));
@@ -198,98 +327,10 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   long saturated_steps = 0;
 
   Progress progress("arm3_coupled " + name, config.simulation.t_end);
-  std::vector<engine::PlacedGeometry> scene;  // for --frames
-  for (long k = 0; k <= n_steps; ++k) {
-    const engine::JointMeasurement meas = lockstep.measure();
-    const double t = static_cast<double>(k) * dt;  // = world time, without accumulated round-off
-    const Eigen::Vector3d q = meas.q, qd = meas.qdot;
-    if (recorder) {
-      scene.clear();
-      body.appendPlacedVisuals(scene);
-      recorder->maybeCapture(t, scene);
-    }
-    const Eigen::Vector3d y_r = config.rawReference(t);
-    control::computePrefilterOutput(pf, pf_state, y_r, ref);
-
-    control::NnacInput in;
-    in.t = t;
-    in.q = q;
-    in.qdot = qd;
-    in.yd = ref.y;
-    in.yd_dot = ref.y_dot;
-    in.yd_ddot = ref.y_ddot;
-    const control::NnacOutput& out = controller.computeOutput(in);
-
-    const double e_norm = out.e1.norm();
-    if (!std::isfinite(e_norm) || !out.u.allFinite() || e_norm > config.evaluation.max_error_norm) {
-      std::ostringstream os;
-      os << "controller " << name << " diverged at t = " << t << " s: tracking-error norm " << e_norm
-         << " rad exceeds evaluation.max_error_norm = " << config.evaluation.max_error_norm << " rad";
-      throw engine::SimulationError(os.str());
-    }
-    const double tau_inf = out.u.cwiseAbs().maxCoeff();
-    if (tau_inf > config.evaluation.max_abs_torque || !std::isfinite(eta)) {
-      std::ostringstream os;
-      os << "controller " << name << " diverged at t = " << t << " s: control torque max |tau_i| = " << tau_inf
-         << " N m exceeds evaluation.max_abs_torque = " << config.evaluation.max_abs_torque << " N m (eta = " << eta
-         << ")";
-      throw engine::SimulationError(os.str());
-    }
-
-    // The uncertainty the plant adds this step (chi from the torque actually applied).
-    const Eigen::Vector3d d = control::computeDisturbance(dist, t);
-    Eigen::Vector3d chi = Eigen::Vector3d::Zero();
-    auto additive = [&](const Eigen::VectorXd& tau_actuator) -> Eigen::VectorXd {
-      if (config.uncertainty.apply_chi) chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, tau_actuator);
-      return d + chi;
-    };
-    if (k == n_steps && config.uncertainty.apply_chi) {
-      chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, out.u);  // recorded, not applied
-    }
-
-    const auto row = static_cast<Eigen::Index>(k);
-    if (k < n_steps) {
-      const engine::LockstepStep step = lockstep.advance(out.u, additive);
-      if (step.saturated_count > 0) ++saturated_steps;
-      result.tau.row(row) = step.tau_actuator.transpose();
-    } else {
-      result.tau.row(row) = out.u.transpose();
-    }
-    result.t.push_back(t);
-    result.e1.row(row) = out.e1.transpose();
-    e2_all.row(row) = out.e2.transpose();
-    chi_all.row(row) = chi.transpose();
-    d_all.row(row) = d.transpose();
-    tau_max_abs = tau_max_abs.cwiseMax(result.tau.row(row).transpose().cwiseAbs());
-    eta_max = std::max(eta_max, std::abs(eta));
-
-    const control::NnacState& st = controller.state();
-    if (csv && (k % config.simulation.csv_every == 0 || k == n_steps)) {
-      std::vector<double> v{t};
-      for (const Eigen::Vector3d* x : {&in.yd, &in.q, &in.qdot}) v.insert(v.end(), x->data(), x->data() + 3);
-      const Eigen::Vector3d tau_row = result.tau.row(row).transpose();
-      v.insert(v.end(), tau_row.data(), tau_row.data() + 3);
-      v.insert(v.end(), out.e1.data(), out.e1.data() + 3);
-      v.insert(v.end(), out.e2.data(), out.e2.data() + 3);
-      v.push_back(eta);
-      v.push_back(st.r);
-      v.push_back(st.D_hat);
-      v.push_back(st.vartheta_hat);
-      v.push_back(st.Theta_hat.size() > 0 ? st.Theta_hat.norm() : 0.0);
-      v.push_back(out.s);
-      v.insert(v.end(), d.data(), d.data() + 3);
-      v.insert(v.end(), chi.data(), chi.data() + 3);
-      csv->row(v);
-    }
-    if (k == n_steps) break;
-
-    // Advance everything that is integrated alongside the arm, from start-of-step values.
-    eta = control::stepEta(unc, eta, q, qd, dt);
-    controller.advance(dt);
-    control::stepPrefilter(pf, pf_state, y_r);
-    if (show_progress) progress.update(t + dt, k + 1);
-    throwIfInterrupted();  // SIGINT / SIGTERM: stop at this step (scenarios/common/interrupt.hpp)
-  }
+  Arm3Run run{config, name, dt, n_steps, lockstep, body, unc, dist, eta, pf, pf_state, controller,
+              csv ? &*csv : nullptr, result, e2_all, chi_all, d_all, eta_max, tau_max_abs, saturated_steps,
+              {}, {}, {}, {}, {}};
+  (void)runLockstep(controller, run, {n_steps, dt, recorder, show_progress ? &progress : nullptr});
   progress.finish();
   if (csv) csv->close();
   result.steps = n_steps;

@@ -9,6 +9,7 @@
 #include "scenarios/common/metrics.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/progress.hpp"
+#include "scenarios/common/run_loop.hpp"
 
 #include <algorithm>
 #include <array>
@@ -165,6 +166,233 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
 
 namespace {
 
+/// What a Stewart run records over its samples (read by the summary after the loop).
+struct StewartRunStats {
+  // Samples kept for the metrics (every step): t and e = q - q_des.
+  // max_drift: loop-closure error right after each Bullet step, before any projection.
+  // Leg forces [N]: commanded (J_L^-T F, before saturation), the controller's clamped output,
+  // and applied (clamped output + impulse: what Bullet receives).
+  // stop_reason: empty when the run reached t_end.
+  // Model consistency (every run): Bullet's leg rates against J_L q' with the Jacobian the
+  // controller was given; for the computed-torque run also Bullet's one-step task-space
+  // acceleration against the analytic model's M^-1 (J_L^T tau - C q' - G).
+  std::vector<double> ts{};
+  std::vector<StewartVector6> errors{};
+  double max_drift = 0.0;
+  double max_loop = 0.0;
+  double max_abs_tau_cmd = 0.0;
+  double max_abs_tau = 0.0;
+  double max_abs_tau_applied = 0.0;
+  double max_abs_tau_impulse = 0.0;
+  std::optional<double> first_cmd_above_limit{};
+  std::array<std::optional<double>, 6> first_saturation{};
+  double cond_min = INFINITY;
+  double cond_max = 0.0;
+  double cond_max_t = 0.0;
+  double zeta_J = 0.0;
+  double zeta_Y = 0.0;
+  double leg_min = INFINITY;
+  double leg_max = 0.0;
+  Eigen::Vector3d phihat_min = Eigen::Vector3d::Constant(INFINITY);
+  Eigen::Vector3d phihat_max = Eigen::Vector3d::Constant(-INFINITY);
+  long steps_near_singular = 0;
+  std::optional<double> first_near_singular{};
+  std::string stop_reason{};
+  double stopped_at = 0.0;
+  double jac_mismatch_max = 0.0;
+  double leg_rate_max = 0.0;
+  double residual_sq = 0.0;
+  double accel_sq = 0.0;
+  double residual_max_rel = 0.0;
+  long residual_samples = 0;
+  double tracking_after_settle = 0.0;
+};
+
+/// One Stewart run on the common lockstep loop (scenarios/common/run_loop.hpp): the plant is
+/// the six-leg closed chain in Bullet with the loop closure after every step, the
+/// measurement the platform pose and Euler rates, the controller gets the analytic J_L and
+/// Y(q) (wrong on purpose under a fault); a run that leaves the valid range stops and is
+/// reported as stopped (the samples up to the stop are kept).
+template <control::Controller C>
+struct StewartRun : StewartRunStats {
+  StewartRun(const StewartRunSetup& setup_in, C& controller_in, CsvWriter& csv_in, long n_steps_in)
+      : setup(setup_in), config(setup_in.config), geometry(setup_in.geometry), world(setup_in.world),
+        model(setup_in.model), controller(controller_in), csv(csv_in), n_steps(n_steps_in),
+        model_check(setup_in.model_check), with_impulse(setup_in.with_impulse), full_name(setup_in.full_name),
+        tau_limit(tauLimitOf(controller_in)), q_des_fixed(toVector6(setup_in.config.qd)), q_prev(setup_in.q_initial) {
+    ts.reserve(static_cast<std::size_t>(n_steps + 1));
+    errors.reserve(static_cast<std::size_t>(n_steps + 1));
+  }
+
+  const StewartRunSetup& setup;
+  const StewartScenarioConfig& config;
+  const control::StewartGeometry& geometry;
+  engine::World& world;
+  engine::StewartModel& model;
+  C& controller;
+  CsvWriter& csv;
+  long n_steps;
+  bool model_check, with_impulse;
+  const std::string& full_name;
+  double tau_limit;
+  StewartVector6 q_des_fixed;
+  // The latest sample and what the controller is given.
+  StewartVector6 q_prev;
+  engine::StewartTaskState s;
+  StewartVector6 q_des = StewartVector6::Zero(), e = StewartVector6::Zero();
+  double loop = 0.0;
+  control::StewartKinematicsData kin;
+  StewartMatrix6 J_given = StewartMatrix6::Identity();
+  control::StewartRegressor Y = control::StewartRegressor::Zero();
+  // The model's q'' of the previous step and the q' it started from (has_pending: set).
+  bool has_pending = false;
+  StewartVector6 pending_accel = StewartVector6::Zero(), pending_qdot = StewartVector6::Zero();
+
+  // The pose the error is measured against: the set point, or the model check's reference.
+  StewartVector6 desiredAt(double t) const {
+    return model_check ? StewartVector6(modelCheckDesired(config.model_check, t).q) : q_des_fixed;
+  }
+  double time(std::int64_t) const { return world.time(); }
+  bool measure(std::int64_t k, double t) {
+  s = model.measureTask(&q_prev);
+  q_prev = s.q;
+  q_des = desiredAt(t);
+  e = s.q - q_des;
+  if (k > 0 && s.qdot.allFinite()) {
+    if (has_pending) {
+      const StewartVector6 a_bullet = (s.qdot - pending_qdot) / config.dt;
+      const double r = (a_bullet - pending_accel).norm();
+      residual_sq += r * r;
+      accel_sq += pending_accel.squaredNorm();
+      residual_max_rel = std::max(residual_max_rel, r / std::max(pending_accel.norm(), 1e-12));
+      ++residual_samples;
+      has_pending = false;
+    }
+    if (model_check && t >= config.model_check.settle_time - 1e-12)
+      tracking_after_settle = std::max(tracking_after_settle, e.cwiseAbs().maxCoeff());
+  }
+  loop = model.loopClosureError();
+  max_loop = std::max(max_loop, loop);
+  // A run that leaves the valid range is stopped here and reported as such: the data
+  // up to this sample are kept, the summary says why and when.
+  {
+    std::ostringstream why;
+    if (!s.q.allFinite() || !s.qdot.allFinite()) {
+      why << "the state became non-finite";
+    } else if (e.cwiseAbs().maxCoeff() > config.divergence_limit) {
+      why << "diverged: |q - qd| = " << e.cwiseAbs().maxCoeff() << " exceeds divergence_limit " << config.divergence_limit;
+    } else if (s.q(2) + geometry.neutral_height < 0.0) {
+      why << "left the workspace: the platform centre went below the base plane (z = "
+          << s.q(2) + geometry.neutral_height << " m)";
+    } else if (loop > config.loop_error_limit) {
+      why << "the closed chain came apart: loop-closure error " << loop << " m exceeds loop_error_limit "
+          << config.loop_error_limit << " m";
+    }
+    if (!why.str().empty()) {
+      stop_reason = why.str();
+      stopped_at = t;
+      if (k == 0) throw engine::SimulationError(full_name + ": " + stop_reason + " at t = 0");
+      return false;
+    }
+  }
+  ts.push_back(t);
+  errors.push_back(e);
+    return true;
+  }
+  void appendVisuals(std::vector<engine::PlacedGeometry>& scene) const { model.appendPlacedVisuals(scene); }
+  void finish(std::int64_t, double) {}
+  control::StewartControllerInput input(std::int64_t, double t) {
+  control::computeStewartLegJacobian(geometry, s.q, kin);
+  Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
+  // What the controller is given (a fault makes it wrong on purpose).
+  J_given = kin.J_L_q;
+  if (config.fault == StewartFault::kJacobian) J_given.rightCols<3>() *= 1.1;
+  if (config.fault == StewartFault::kRegressorSign) Y = -Y;
+  {
+    // Bullet's leg rates against the given Jacobian times Bullet's task rates.
+    const StewartVector6 Ld = model.legRates();
+    leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
+    jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qdot).cwiseAbs().maxCoeff());
+  }
+    return {t, s.q, s.qdot, q_des, J_given, Y};
+  }
+  bool controllerFailed(const std::exception& err, double t) {
+    if (dynamic_cast<const std::domain_error*>(&err) == nullptr &&
+        dynamic_cast<const control::StewartSingularityError*>(&err) == nullptr)
+      return false;
+    stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
+    stopped_at = t;
+    return true;
+  }
+  bool act(std::int64_t k, double t, const control::StewartControllerOutput& out) {
+  const double cond = out.condition_number_J_L;
+  if (cond < cond_min) cond_min = cond;
+  if (cond > cond_max) {
+    cond_max = cond;
+    cond_max_t = t;
+  }
+  if (cond > config.condition_warning) {
+    ++steps_near_singular;
+    if (!first_near_singular) first_near_singular = t;
+  }
+  zeta_J = std::max(zeta_J, control::computeInverseJacobianInfNorm(kin.J_L_q));
+  zeta_Y = std::max(zeta_Y, control::computeRegressorInfNorm(Y));
+  for (int i = 0; i < 6; ++i) {
+    leg_min = std::min(leg_min, kin.L(i));
+    leg_max = std::max(leg_max, kin.L(i));
+  }
+  phihat_min = phihat_min.cwiseMin(out.phihat);
+  phihat_max = phihat_max.cwiseMax(out.phihat);
+  max_abs_tau = std::max(max_abs_tau, out.tau.cwiseAbs().maxCoeff());
+  const double cmd = out.tau_unsaturated.cwiseAbs().maxCoeff();
+  max_abs_tau_cmd = std::max(max_abs_tau_cmd, cmd);
+  if (!first_cmd_above_limit && cmd > tau_limit * (1 + 1e-12)) first_cmd_above_limit = t;
+  for (std::size_t i = 0; i < 6; ++i)
+    if (out.saturated[i] && !first_saturation[i]) first_saturation[i] = t;
+
+  StewartVector6 tau_applied = out.tau;
+  if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12) {
+    tau_applied.array() += config.impulse.amplitude;
+    max_abs_tau_impulse = std::max(max_abs_tau_impulse, tau_applied.cwiseAbs().maxCoeff());
+  }
+  max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
+  model.addLegForces(tau_applied);
+  if (const auto* terms = modelTermsOf(controller)) {
+    // The analytic model's acceleration under the force Bullet receives, with the model's
+    // own (correct) J_L: compared with Bullet's at the next sample.
+    const auto& m = terms->model;
+    pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qdot - m.G);
+    pending_qdot = s.qdot;
+    has_pending = true;
+  }
+
+  if (k % config.csv_stride == 0) {
+    std::vector<double> row{t};
+    for (int a = 0; a < 6; ++a) row.push_back(s.q(a));
+    for (int a = 0; a < 6; ++a) row.push_back(q_des(a));
+    for (int i = 0; i < 6; ++i) row.push_back(kin.L(i));
+    for (int i = 0; i < 6; ++i) row.push_back(tau_applied(i));
+    for (int i = 0; i < 6; ++i) row.push_back(out.tau_unsaturated(i));
+    for (int p = 0; p < 3; ++p) row.push_back(out.phihat(p));
+    row.push_back(loop);
+    row.push_back(cond);
+    csv.row(row);
+  }
+  world.step();
+  double drift = 0.0;
+  try {
+    drift = model.projectLoops(config.loop_projection).position_error_before;
+  } catch (const engine::LoopClosureError& err) {
+    stop_reason = std::string("the closed chain came apart: ") + err.what();
+    stopped_at = world.time();
+    return false;
+  }
+  max_drift = std::max(max_drift, drift);
+    return true;
+  }
+  void advance(std::int64_t, double) {}
+};
+
 template <control::Controller C>
 StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
   const StewartScenarioConfig& config = setup.config;
@@ -176,17 +404,10 @@ StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
   const bool with_impulse = setup.with_impulse;
   const control::StewartGeometry& geometry = setup.geometry;
   const double t_end = setup.t_end;
-  engine::World& world = setup.world;
-  engine::StewartModel& model = setup.model;
   const std::filesystem::path& out_dir = setup.out_dir;
   engine::FrameRecorder* recorder = setup.recorder;
   const bool show_progress = setup.show_progress;
 
-  // The pose the error is measured against: the set point, or the model check's reference.
-  const StewartVector6 qd_fixed = toVector6(config.qd);
-  auto desiredAt = [&](double t) -> StewartVector6 {
-    return model_check ? StewartVector6(modelCheckDesired(config.model_check, t).q) : qd_fixed;
-  };
   const long n_steps = std::lround(t_end / config.dt);
   std::filesystem::create_directories(out_dir);
   std::vector<std::string> columns{"t"};
@@ -200,192 +421,16 @@ StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
   columns.push_back("cond_J");
   CsvWriter csv(out_dir / "data.csv", columns);
 
-  // Samples kept for the metrics (every step).
-  std::vector<double> ts;
-  std::vector<StewartVector6> errors;
-  ts.reserve(static_cast<std::size_t>(n_steps + 1));
-  errors.reserve(static_cast<std::size_t>(n_steps + 1));
-  double max_drift = 0.0;  // loop-closure error right after each Bullet step, before any projection
-  double max_loop = 0.0;
-  // Leg forces [N]: commanded (J_L^-T F, before saturation), the controller's clamped
-  // output, and applied (clamped output + impulse: what Bullet receives).
-  double max_abs_tau_cmd = 0.0, max_abs_tau = 0.0, max_abs_tau_applied = 0.0, max_abs_tau_impulse = 0.0;
-  std::optional<double> first_cmd_above_limit;
-  std::array<std::optional<double>, 6> first_saturation;
-  const double tau_limit = tauLimitOf(controller);
-  double cond_min = INFINITY, cond_max = 0.0, cond_max_t = 0.0;
-  double zeta_J = 0.0, zeta_Y = 0.0;
-  double leg_min = INFINITY, leg_max = 0.0;
-  Eigen::Vector3d phihat_min = Eigen::Vector3d::Constant(INFINITY), phihat_max = Eigen::Vector3d::Constant(-INFINITY);
-  long steps_near_singular = 0;
-  std::optional<double> first_near_singular;
-
-  std::string stop_reason;  // empty: the run reached t_end
-  double stopped_at = 0.0;
   Progress progress(full_name, t_end);
-  // Model consistency (every run): Bullet's leg rates against J_L q' with the Jacobian the
-  // controller was given; for the computed-torque run also Bullet's one-step task-space
-  // acceleration against the analytic model's M^-1 (J_L^T tau - C q' - G).
-  double jac_mismatch_max = 0.0, leg_rate_max = 0.0;
-  double residual_sq = 0.0, accel_sq = 0.0, residual_max_rel = 0.0;
-  long residual_samples = 0;
-  double tracking_after_settle = 0.0;
-  // The model's q'' of the previous step and the q' it started from (has_pending: set).
-  bool has_pending = false;
-  StewartVector6 pending_accel = StewartVector6::Zero(), pending_qdot = StewartVector6::Zero();
-
-  control::StewartKinematicsData kin;
-  StewartVector6 q_prev = setup.q_initial;
-  std::vector<engine::PlacedGeometry> scene;
+  StewartRun<C> run(setup, controller, csv, n_steps);
   const auto wall_start = std::chrono::steady_clock::now();
-  long k = 0;
-  for (;; ++k) {
-    const double t = world.time();
-    const engine::StewartTaskState s = model.measureTask(&q_prev);
-    q_prev = s.q;
-    const StewartVector6 qd = desiredAt(t);
-    const StewartVector6 e = s.q - qd;
-    if (k > 0 && s.qdot.allFinite()) {
-      if (has_pending) {
-        const StewartVector6 a_bullet = (s.qdot - pending_qdot) / config.dt;
-        const double r = (a_bullet - pending_accel).norm();
-        residual_sq += r * r;
-        accel_sq += pending_accel.squaredNorm();
-        residual_max_rel = std::max(residual_max_rel, r / std::max(pending_accel.norm(), 1e-12));
-        ++residual_samples;
-        has_pending = false;
-      }
-      if (model_check && t >= config.model_check.settle_time - 1e-12)
-        tracking_after_settle = std::max(tracking_after_settle, e.cwiseAbs().maxCoeff());
-    }
-    const double loop = model.loopClosureError();
-    max_loop = std::max(max_loop, loop);
-    // A run that leaves the valid range is stopped here and reported as such: the data
-    // up to this sample are kept, the summary says why and when.
-    {
-      std::ostringstream why;
-      if (!s.q.allFinite() || !s.qdot.allFinite()) {
-        why << "the state became non-finite";
-      } else if (e.cwiseAbs().maxCoeff() > config.divergence_limit) {
-        why << "diverged: |q - qd| = " << e.cwiseAbs().maxCoeff() << " exceeds divergence_limit " << config.divergence_limit;
-      } else if (s.q(2) + geometry.neutral_height < 0.0) {
-        why << "left the workspace: the platform centre went below the base plane (z = "
-            << s.q(2) + geometry.neutral_height << " m)";
-      } else if (loop > config.loop_error_limit) {
-        why << "the closed chain came apart: loop-closure error " << loop << " m exceeds loop_error_limit "
-            << config.loop_error_limit << " m";
-      }
-      if (!why.str().empty()) {
-        stop_reason = why.str();
-        stopped_at = t;
-        if (k == 0) throw engine::SimulationError(full_name + ": " + stop_reason + " at t = 0");
-        break;
-      }
-    }
-    ts.push_back(t);
-    errors.push_back(e);
-    if (recorder) {
-      scene.clear();
-      model.appendPlacedVisuals(scene);
-      recorder->maybeCapture(t, scene);
-    }
-    if (k == n_steps) break;
-
-    control::computeStewartLegJacobian(geometry, s.q, kin);
-    control::StewartRegressor Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
-    // What the controller is given (a fault makes it wrong on purpose).
-    StewartMatrix6 J_given = kin.J_L_q;
-    if (config.fault == StewartFault::kJacobian) J_given.rightCols<3>() *= 1.1;
-    if (config.fault == StewartFault::kRegressorSign) Y = -Y;
-    {
-      // Bullet's leg rates against the given Jacobian times Bullet's task rates.
-      const StewartVector6 Ld = model.legRates();
-      leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
-      jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qdot).cwiseAbs().maxCoeff());
-    }
-    const control::StewartControllerInput in{t, s.q, s.qdot, qd, J_given, Y};
-    control::StewartControllerOutput out;
-    try {
-      out = controller.computeOutput(in);
-    } catch (const std::domain_error& err) {
-      stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
-      stopped_at = t;
-      break;
-    } catch (const control::StewartSingularityError& err) {
-      stop_reason = std::string("the leg Jacobian became singular: ") + err.what();
-      stopped_at = t;
-      break;
-    }
-    const double cond = out.condition_number_J_L;
-    if (cond < cond_min) cond_min = cond;
-    if (cond > cond_max) {
-      cond_max = cond;
-      cond_max_t = t;
-    }
-    if (cond > config.condition_warning) {
-      ++steps_near_singular;
-      if (!first_near_singular) first_near_singular = t;
-    }
-    zeta_J = std::max(zeta_J, control::computeInverseJacobianInfNorm(kin.J_L_q));
-    zeta_Y = std::max(zeta_Y, control::computeRegressorInfNorm(Y));
-    for (int i = 0; i < 6; ++i) {
-      leg_min = std::min(leg_min, kin.L(i));
-      leg_max = std::max(leg_max, kin.L(i));
-    }
-    phihat_min = phihat_min.cwiseMin(out.phihat);
-    phihat_max = phihat_max.cwiseMax(out.phihat);
-    max_abs_tau = std::max(max_abs_tau, out.tau.cwiseAbs().maxCoeff());
-    const double cmd = out.tau_unsaturated.cwiseAbs().maxCoeff();
-    max_abs_tau_cmd = std::max(max_abs_tau_cmd, cmd);
-    if (!first_cmd_above_limit && cmd > tau_limit * (1 + 1e-12)) first_cmd_above_limit = t;
-    for (std::size_t i = 0; i < 6; ++i)
-      if (out.saturated[i] && !first_saturation[i]) first_saturation[i] = t;
-
-    StewartVector6 tau_applied = out.tau;
-    if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12) {
-      tau_applied.array() += config.impulse.amplitude;
-      max_abs_tau_impulse = std::max(max_abs_tau_impulse, tau_applied.cwiseAbs().maxCoeff());
-    }
-    max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
-    model.addLegForces(tau_applied);
-    if (const auto* terms = modelTermsOf(controller)) {
-      // The analytic model's acceleration under the force Bullet receives, with the model's
-      // own (correct) J_L: compared with Bullet's at the next sample.
-      const auto& m = terms->model;
-      pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qdot - m.G);
-      pending_qdot = s.qdot;
-      has_pending = true;
-    }
-
-    if (k % config.csv_stride == 0) {
-      std::vector<double> row{t};
-      for (int a = 0; a < 6; ++a) row.push_back(s.q(a));
-      for (int a = 0; a < 6; ++a) row.push_back(qd(a));
-      for (int i = 0; i < 6; ++i) row.push_back(kin.L(i));
-      for (int i = 0; i < 6; ++i) row.push_back(tau_applied(i));
-      for (int i = 0; i < 6; ++i) row.push_back(out.tau_unsaturated(i));
-      for (int p = 0; p < 3; ++p) row.push_back(out.phihat(p));
-      row.push_back(loop);
-      row.push_back(cond);
-      csv.row(row);
-    }
-    world.step();
-    controller.advance(config.dt);
-    double drift = 0.0;
-    try {
-      drift = model.projectLoops(config.loop_projection).position_error_before;
-    } catch (const engine::LoopClosureError& err) {
-      stop_reason = std::string("the closed chain came apart: ") + err.what();
-      stopped_at = world.time();
-      break;
-    }
-    max_drift = std::max(max_drift, drift);
-    if (show_progress) progress.update(world.time(), k + 1);
-    throwIfInterrupted();  // SIGINT / SIGTERM: stop at this step (scenarios/common/interrupt.hpp)
-  }
+  const long k = static_cast<long>(
+      runLockstep(controller, run, {n_steps, config.dt, recorder, show_progress ? &progress : nullptr}));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   progress.finish();
   csv.close();
+  auto& [ts, errors, max_drift, max_loop, max_abs_tau_cmd, max_abs_tau, max_abs_tau_applied, max_abs_tau_impulse, first_cmd_above_limit, first_saturation, cond_min, cond_max, cond_max_t, zeta_J, zeta_Y, leg_min, leg_max, phihat_min, phihat_max, steps_near_singular, first_near_singular, stop_reason, stopped_at, jac_mismatch_max, leg_rate_max, residual_sq, accel_sq, residual_max_rel, residual_samples, tracking_after_settle] = static_cast<StewartRunStats&>(run);
+  const double tau_limit = run.tau_limit;
 
   Eigen::MatrixXd E(static_cast<Eigen::Index>(errors.size()), 6);
   for (std::size_t r = 0; r < errors.size(); ++r) E.row(static_cast<Eigen::Index>(r)) = errors[r].transpose();
