@@ -373,57 +373,17 @@ static_assert(LockstepRun<Arm2CaseRun, control::Arm2L2Controller>);
 
 }  // namespace detail
 
-/// Runs one case. Writes case_dir/data.csv and case_dir/summary.json when case_dir is not
-/// empty (the caller stages the folder). Shows progress on a terminal when `progress`.
-/// data.csv columns: t, q1, q2, q0_1, q0_2 (target), qd1, qd2, tau1, tau2 (applied over the
-/// step from t; the last row repeats the last step's), u1, u2 (the L2 part of tau),
-/// thetahat, theta (true payload), w1, w2, z1, z2, H and V (at the true payload).
-/// @throws engine::SimulationError with the case name and time when the state becomes
-///         non-finite or max_i |q_i - q0_i| exceeds metrics.divergence_bound;
-///         ConfigError / engine::ModelError from the plant.
-inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& run,
-                                  const std::filesystem::path& case_dir, bool progress,
-                                  engine::FrameRecorder* recorder = nullptr) {
-  validateArm2DelayConfig(cfg);
-  const control::Arm2Model model = toArm2Model(cfg.arm);
-  const control::Arm2L2Params params = toArm2L2Params(cfg, run.delay);
-  const double theta = cfg.plant.payload_mass;  // the truth: metrics only, never the controller
-  control::Arm2L2Controller controller(model, params);
-
-  Arm2Plant plant = buildArm2Plant(cfg);
-  const Eigen::Vector2d q_init(run.x0[0], run.x0[1]);
-  const Eigen::Vector2d qd_init(run.x0[2], run.x0[3]);
-  plant.body->setState(q_init, qd_init);
-  const double limit = cfg.plant.effort_limit > 0.0 ? cfg.plant.effort_limit : std::numeric_limits<double>::infinity();
-  engine::JointLockstep lockstep(*plant.world, *plant.body, Eigen::VectorXd::Constant(2, limit));
-
-  const auto steps = static_cast<std::int64_t>(std::llround(cfg.t_end / cfg.dt));
-  const double dt = cfg.dt;
-
-  std::unique_ptr<CsvWriter> csv;
-  if (!case_dir.empty()) {
-    std::filesystem::create_directories(case_dir);
-    csv = std::make_unique<CsvWriter>(case_dir / "data.csv",
-                                      std::vector<std::string>{"t", "q1", "q2", "q0_1", "q0_2", "qd1", "qd2", "tau1", "tau2",
-                                                               "u1", "u2", "thetahat", "theta", "w1", "w2", "z1", "z2",
-                                                               "H", "V"});
-  }
-  std::unique_ptr<Progress> bar;
-  if (progress) bar = std::make_unique<Progress>("arm2_delay " + run.name, cfg.t_end);
-
-  Arm2CaseResult res;
-  res.t.reserve(static_cast<std::size_t>(steps + 1));
-  res.error_inf.reserve(static_cast<std::size_t>(steps + 1));
-  res.thetahat.reserve(static_cast<std::size_t>(steps + 1));
-  detail::Arm2CaseRun loop(cfg, run, model, params, theta, controller, plant, lockstep, q_init, qd_init, csv.get(), res);
-
-  const auto wall_start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
-  (void)runLockstep(controller, loop, {steps, dt, recorder, bar.get()});
-  res.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  res.loop_cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  res.steps = steps;
-  if (csv) csv->close();
+/// The case's summary.json from what the run recorded (`loop`, its result series with the
+/// settling time already measured): pure, writes nothing.
+inline Json summarizeArm2Case(const detail::Arm2CaseRun& loop) {
+  const Arm2DelayConfig& cfg = loop.cfg;
+  const CaseConfig& run = loop.run;
+  const control::Arm2L2Params& params = loop.params;
+  const double theta = loop.theta;
+  const control::Arm2L2Controller& controller = loop.controller;
+  const Arm2CaseResult& res = loop.res;
+  const double dt = loop.dt;
+  const auto steps = static_cast<std::int64_t>(res.steps);
   const Eigen::Vector2d& q = loop.q;
   const Eigen::Vector2d& qd = loop.qd;
   const double gamma2 = loop.gamma2;
@@ -433,9 +393,6 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
   const int saturated_steps = loop.saturated_steps;
 
   // ---- metrics ----
-  const Eigen::Map<const Eigen::VectorXd> e_inf(res.error_inf.data(), static_cast<Eigen::Index>(res.error_inf.size()));
-  const std::optional<double> t_settle = computeSettlingTime(res.t, e_inf, cfg.metrics.settling_band);
-  res.settling_time = t_settle ? *t_settle : std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector2d e_final = q - params.q0;
   const double thetahat_final = controller.thetahat();
   // The window in steps, in double: a window longer than the run (1e300 s) starts at t = 0.
@@ -499,7 +456,65 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
        "V(t) = H(t) + 1/2 int_{t-h}^t x'Qx ds with x = dH/dX at the true payload; weak: int_0^t |z|^2 <= gamma^2 "
        "int_0^t |w|^2 + 2 V(0); sharp: int_0^t |z|^2 + 2 V(t) - 2 V(0) + 2 int_0^t x'(R - gd gd'/(2 gamma^2)) x <= "
        "gamma^2 int_0^t |w|^2; residual = left minus right side, checked at every step"}};
-  res.summary = std::move(s);
+  return s;
+}
+
+/// Runs one case. Writes case_dir/data.csv and case_dir/summary.json when case_dir is not
+/// empty (the caller stages the folder). Shows progress on a terminal when `progress`.
+/// data.csv columns: t, q1, q2, q0_1, q0_2 (target), qd1, qd2, tau1, tau2 (applied over the
+/// step from t; the last row repeats the last step's), u1, u2 (the L2 part of tau),
+/// thetahat, theta (true payload), w1, w2, z1, z2, H and V (at the true payload).
+/// @throws engine::SimulationError with the case name and time when the state becomes
+///         non-finite or max_i |q_i - q0_i| exceeds metrics.divergence_bound;
+///         ConfigError / engine::ModelError from the plant.
+inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& run,
+                                  const std::filesystem::path& case_dir, bool progress,
+                                  engine::FrameRecorder* recorder = nullptr) {
+  validateArm2DelayConfig(cfg);
+  const control::Arm2Model model = toArm2Model(cfg.arm);
+  const control::Arm2L2Params params = toArm2L2Params(cfg, run.delay);
+  const double theta = cfg.plant.payload_mass;  // the truth: metrics only, never the controller
+  control::Arm2L2Controller controller(model, params);
+
+  Arm2Plant plant = buildArm2Plant(cfg);
+  const Eigen::Vector2d q_init(run.x0[0], run.x0[1]);
+  const Eigen::Vector2d qd_init(run.x0[2], run.x0[3]);
+  plant.body->setState(q_init, qd_init);
+  const double limit = cfg.plant.effort_limit > 0.0 ? cfg.plant.effort_limit : std::numeric_limits<double>::infinity();
+  engine::JointLockstep lockstep(*plant.world, *plant.body, Eigen::VectorXd::Constant(2, limit));
+
+  const auto steps = static_cast<std::int64_t>(std::llround(cfg.t_end / cfg.dt));
+  const double dt = cfg.dt;
+
+  std::unique_ptr<CsvWriter> csv;
+  if (!case_dir.empty()) {
+    std::filesystem::create_directories(case_dir);
+    csv = std::make_unique<CsvWriter>(case_dir / "data.csv",
+                                      std::vector<std::string>{"t", "q1", "q2", "q0_1", "q0_2", "qd1", "qd2", "tau1", "tau2",
+                                                               "u1", "u2", "thetahat", "theta", "w1", "w2", "z1", "z2",
+                                                               "H", "V"});
+  }
+  std::unique_ptr<Progress> bar;
+  if (progress) bar = std::make_unique<Progress>("arm2_delay " + run.name, cfg.t_end);
+
+  Arm2CaseResult res;
+  res.t.reserve(static_cast<std::size_t>(steps + 1));
+  res.error_inf.reserve(static_cast<std::size_t>(steps + 1));
+  res.thetahat.reserve(static_cast<std::size_t>(steps + 1));
+  detail::Arm2CaseRun loop(cfg, run, model, params, theta, controller, plant, lockstep, q_init, qd_init, csv.get(), res);
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  (void)runLockstep(controller, loop, {steps, dt, recorder, bar.get()});
+  res.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  res.loop_cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  res.steps = steps;
+  if (csv) csv->close();
+  // ---- metrics ----
+  const Eigen::Map<const Eigen::VectorXd> e_inf(res.error_inf.data(), static_cast<Eigen::Index>(res.error_inf.size()));
+  const std::optional<double> t_settle = computeSettlingTime(res.t, e_inf, cfg.metrics.settling_band);
+  res.settling_time = t_settle ? *t_settle : std::numeric_limits<double>::quiet_NaN();
+  res.summary = summarizeArm2Case(loop);
   if (!case_dir.empty()) writeJson(case_dir / "summary.json", res.summary);
   return res;
 }

@@ -181,6 +181,92 @@ struct Arm3Run {
 };
 static_assert(LockstepRun<Arm3Run, control::Arm3Controller>);
 
+/// The summary.json of one run from what it recorded: pure (reads the run's records and
+/// the controller's final state, writes nothing).
+Json summarizeArm3Run(const Arm3Run& run, control::Arm3ControllerKind kind, const control::Vector6d& p_plant,
+                      const control::Vector6d& p_model, double p_mismatch) {
+  const Arm3CoupledConfig& config = run.config;
+  const std::string& name = run.name;
+  const double dt = run.dt;
+  const long n_steps = run.n_steps;
+  const Arm3RunResult& result = run.result;
+  const Eigen::MatrixXd& e2_all = run.e2_all;
+  const Eigen::MatrixXd& chi_all = run.chi_all;
+  const Eigen::MatrixXd& d_all = run.d_all;
+  const Eigen::Vector3d& tau_max_abs = run.tau_max_abs;
+  const long saturated_steps = run.saturated_steps;
+  const double eta = run.eta, eta_max = run.eta_max;
+  const control::Arm3Controller& controller = run.controller;
+  // Metrics.
+  const double t0 = config.evaluation.t_start;
+  const Eigen::VectorXd e_norm = computeRowNorms(result.e1);
+  const Eigen::VectorXd e2_norm = computeRowNorms(e2_all);
+  const control::NnacState& st = controller.state();
+  Json s;
+  s["controller"] = name;
+  s["description"] = describeKind(kind);
+  s["t_end_s"] = roundForOutput(config.simulation.t_end);
+  s["dt_s"] = roundForOutput(dt);
+  s["steps"] = n_steps;
+  s["plant"] = {{"p_from_urdf", vecJson(p_plant)},
+                {"p_controller_model", vecJson(p_model)},
+                {"max_relative_difference", roundForOutput(p_mismatch)}};
+  Json tr;
+  tr["t_start_s"] = roundForOutput(t0);
+  tr["rms_norm_after_t_start_rad"] = roundForOutput(computeRmsAfter(result.t, e_norm, t0)(0));
+  tr["max_norm_after_t_start_rad"] = roundForOutput(computeMaxAbsAfter(result.t, e_norm, t0)(0));
+  tr["rms_after_t_start_rad"] = vecJson(computeRmsAfter(result.t, result.e1, t0));
+  tr["max_abs_after_t_start_rad"] = vecJson(computeMaxAbsAfter(result.t, result.e1, t0));
+  // Second half of the run: the transient from e1(0) has decayed (e^{-0.55 t}), what is
+  // left is how well each law holds the moving reference against d and chi.
+  tr["rms_norm_second_half_rad"] =
+      roundForOutput(computeRmsAfter(result.t, e_norm, 0.5 * config.simulation.t_end)(0));
+  tr["final_error_norm_rad"] = roundForOutput(e_norm(e_norm.size() - 1));
+  tr["final_error_rad"] = vecJson(result.e1.row(result.e1.rows() - 1).transpose());
+  tr["initial_error_norm_rad"] = roundForOutput(e_norm(0));
+  tr["rms_e2_norm_after_t_start_rad_per_s"] = roundForOutput(computeRmsAfter(result.t, e2_norm, t0)(0));
+  s["tracking"] = tr;
+  Json ef;
+  ef["integral_tau_squared_N2m2s"] = roundForOutput(integrateSquaredNorm(result.t, result.tau));
+  ef["integral_tau_squared_after_t_start_N2m2s"] = roundForOutput([&] {
+    std::vector<double> t_after;
+    std::vector<Eigen::Index> rows;
+    for (std::size_t i = 0; i < result.t.size(); ++i) {
+      if (result.t[i] >= t0) {
+        t_after.push_back(result.t[i]);
+        rows.push_back(static_cast<Eigen::Index>(i));
+      }
+    }
+    Eigen::MatrixXd tau_after(static_cast<Eigen::Index>(rows.size()), 3);
+    for (std::size_t i = 0; i < rows.size(); ++i) tau_after.row(static_cast<Eigen::Index>(i)) = result.tau.row(rows[i]);
+    return t_after.size() >= 2 ? integrateSquaredNorm(t_after, tau_after) : 0.0;
+  }());
+  ef["max_abs_tau_Nm"] = vecJson(tau_max_abs);
+  ef["saturated_steps"] = saturated_steps;
+  s["effort"] = ef;
+  Json es;
+  es["D_hat"] = roundForOutput(st.D_hat);
+  es["vartheta_hat"] = roundForOutput(st.vartheta_hat);
+  es["vartheta_hat_adapted"] = controller.model().structure.indirect_law;
+  es["Theta_hat_frobenius_norm"] = roundForOutput(st.Theta_hat.size() > 0 ? st.Theta_hat.norm() : 0.0);
+  es["Theta_hat_max_abs"] = roundForOutput(st.Theta_hat.size() > 0 ? st.Theta_hat.cwiseAbs().maxCoeff() : 0.0);
+  es["Theta_hat_nodes"] = st.Theta_hat.rows();
+  Json theta_rows = Json::array();  // N rows (nodes) x 3 columns (joints)
+  for (Eigen::Index i = 0; i < st.Theta_hat.rows(); ++i) theta_rows.push_back(vecJson(st.Theta_hat.row(i).transpose()));
+  es["Theta_hat"] = theta_rows;
+  es["r"] = roundForOutput(st.r);
+  es["e1_integral"] = vecJson(st.e1_integral);
+  s["estimates_final"] = es;
+  Json un;
+  un["eta_final"] = roundForOutput(eta);
+  un["eta_max_abs"] = roundForOutput(eta_max);
+  un["chi_rms_norm_Nm"] = roundForOutput(computeRmsAfter(result.t, computeRowNorms(chi_all), 0.0)(0));
+  un["d_rms_norm_Nm"] = roundForOutput(computeRmsAfter(result.t, computeRowNorms(d_all), 0.0)(0));
+  s["uncertainty"] = un;
+  return s;
+}
+
+
 }  // namespace
 
 std::array<control::Arm3Link, 3> readArm3Links(const engine::UrdfModel& urdf) {
@@ -335,75 +421,9 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   if (csv) csv->close();
   result.steps = n_steps;
 
-  // Metrics.
-  const double t0 = config.evaluation.t_start;
-  const Eigen::VectorXd e_norm = computeRowNorms(result.e1);
-  const Eigen::VectorXd e2_norm = computeRowNorms(e2_all);
-  const control::NnacState& st = controller.state();
-  Json s;
-  s["controller"] = name;
-  s["description"] = describeKind(kind);
-  s["t_end_s"] = roundForOutput(config.simulation.t_end);
-  s["dt_s"] = roundForOutput(dt);
-  s["steps"] = n_steps;
-  s["plant"] = {{"p_from_urdf", vecJson(p_plant)},
-                {"p_controller_model", vecJson(p_model)},
-                {"max_relative_difference", roundForOutput(p_mismatch)}};
-  Json tr;
-  tr["t_start_s"] = roundForOutput(t0);
-  tr["rms_norm_after_t_start_rad"] = roundForOutput(computeRmsAfter(result.t, e_norm, t0)(0));
-  tr["max_norm_after_t_start_rad"] = roundForOutput(computeMaxAbsAfter(result.t, e_norm, t0)(0));
-  tr["rms_after_t_start_rad"] = vecJson(computeRmsAfter(result.t, result.e1, t0));
-  tr["max_abs_after_t_start_rad"] = vecJson(computeMaxAbsAfter(result.t, result.e1, t0));
-  // Second half of the run: the transient from e1(0) has decayed (e^{-0.55 t}), what is
-  // left is how well each law holds the moving reference against d and chi.
-  tr["rms_norm_second_half_rad"] =
-      roundForOutput(computeRmsAfter(result.t, e_norm, 0.5 * config.simulation.t_end)(0));
-  tr["final_error_norm_rad"] = roundForOutput(e_norm(e_norm.size() - 1));
-  tr["final_error_rad"] = vecJson(result.e1.row(result.e1.rows() - 1).transpose());
-  tr["initial_error_norm_rad"] = roundForOutput(e_norm(0));
-  tr["rms_e2_norm_after_t_start_rad_per_s"] = roundForOutput(computeRmsAfter(result.t, e2_norm, t0)(0));
-  s["tracking"] = tr;
-  Json ef;
-  ef["integral_tau_squared_N2m2s"] = roundForOutput(integrateSquaredNorm(result.t, result.tau));
-  ef["integral_tau_squared_after_t_start_N2m2s"] = roundForOutput([&] {
-    std::vector<double> t_after;
-    std::vector<Eigen::Index> rows;
-    for (std::size_t i = 0; i < result.t.size(); ++i) {
-      if (result.t[i] >= t0) {
-        t_after.push_back(result.t[i]);
-        rows.push_back(static_cast<Eigen::Index>(i));
-      }
-    }
-    Eigen::MatrixXd tau_after(static_cast<Eigen::Index>(rows.size()), 3);
-    for (std::size_t i = 0; i < rows.size(); ++i) tau_after.row(static_cast<Eigen::Index>(i)) = result.tau.row(rows[i]);
-    return t_after.size() >= 2 ? integrateSquaredNorm(t_after, tau_after) : 0.0;
-  }());
-  ef["max_abs_tau_Nm"] = vecJson(tau_max_abs);
-  ef["saturated_steps"] = saturated_steps;
-  s["effort"] = ef;
-  Json es;
-  es["D_hat"] = roundForOutput(st.D_hat);
-  es["vartheta_hat"] = roundForOutput(st.vartheta_hat);
-  es["vartheta_hat_adapted"] = controller.model().structure.indirect_law;
-  es["Theta_hat_frobenius_norm"] = roundForOutput(st.Theta_hat.size() > 0 ? st.Theta_hat.norm() : 0.0);
-  es["Theta_hat_max_abs"] = roundForOutput(st.Theta_hat.size() > 0 ? st.Theta_hat.cwiseAbs().maxCoeff() : 0.0);
-  es["Theta_hat_nodes"] = st.Theta_hat.rows();
-  Json theta_rows = Json::array();  // N rows (nodes) x 3 columns (joints)
-  for (Eigen::Index i = 0; i < st.Theta_hat.rows(); ++i) theta_rows.push_back(vecJson(st.Theta_hat.row(i).transpose()));
-  es["Theta_hat"] = theta_rows;
-  es["r"] = roundForOutput(st.r);
-  es["e1_integral"] = vecJson(st.e1_integral);
-  s["estimates_final"] = es;
-  Json un;
-  un["eta_final"] = roundForOutput(eta);
-  un["eta_max_abs"] = roundForOutput(eta_max);
-  un["chi_rms_norm_Nm"] = roundForOutput(computeRmsAfter(result.t, computeRowNorms(chi_all), 0.0)(0));
-  un["d_rms_norm_Nm"] = roundForOutput(computeRmsAfter(result.t, computeRowNorms(d_all), 0.0)(0));
-  s["uncertainty"] = un;
-  result.summary = s;
+  result.summary = summarizeArm3Run(run, kind, p_plant, p_model, p_mismatch);
 
-  if (out_dir) writeJson(*out_dir / "summary.json", s);
+  if (out_dir) writeJson(*out_dir / "summary.json", result.summary);
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }

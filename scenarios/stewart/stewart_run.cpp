@@ -393,44 +393,22 @@ struct StewartRun : StewartRunStats {
   void advance(std::int64_t, double) {}
 };
 
-template <control::Controller C>
-StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
+/// The summary.json of one run from what it recorded: pure (no plant, no controller, no
+/// clock), so the same config gives the same bytes. `st`,
+/// `adapt`, `tau_limit`, `bound39`: the controller's final state, its adaptive law's
+/// bounds, its force bound and the bound (39) along the run's path (NaN: none).
+Json summarizeStewartRun(const StewartRunSetup& setup, const StewartRunStats& stats,
+                         const control::StewartControllerState& st, const control::StewartAdaptiveLawParams& adapt,
+                         double tau_limit, double bound39) {
   const StewartScenarioConfig& config = setup.config;
   const std::string& gain_set = setup.gain_set;
-  const std::string& run_name = setup.run_name;
   const std::string& full_name = setup.full_name;
   const bool model_check = setup.model_check;
   const bool tcac = setup.tcac;
   const bool with_impulse = setup.with_impulse;
   const control::StewartGeometry& geometry = setup.geometry;
   const double t_end = setup.t_end;
-  const std::filesystem::path& out_dir = setup.out_dir;
-  engine::FrameRecorder* recorder = setup.recorder;
-  const bool show_progress = setup.show_progress;
-
-  const long n_steps = std::lround(t_end / config.dt);
-  std::filesystem::create_directories(out_dir);
-  std::vector<std::string> columns{"t"};
-  for (const char* a : kAxes) columns.push_back(a);
-  for (const char* a : kAxes) columns.push_back(std::string(a) + "_d");
-  for (int i = 1; i <= 6; ++i) columns.push_back("L" + std::to_string(i));
-  for (int i = 1; i <= 6; ++i) columns.push_back("tau" + std::to_string(i));
-  for (int i = 1; i <= 6; ++i) columns.push_back("tau_cmd" + std::to_string(i));
-  for (const char* p : {"phihat_platform", "phihat_upper", "phihat_lower"}) columns.push_back(p);
-  columns.push_back("loop_error");
-  columns.push_back("cond_J");
-  CsvWriter csv(out_dir / "data.csv", columns);
-
-  Progress progress(full_name, t_end);
-  StewartRun<C> run(setup, controller, csv, n_steps);
-  const auto wall_start = std::chrono::steady_clock::now();
-  const long k = static_cast<long>(
-      runLockstep(controller, run, {n_steps, config.dt, recorder, show_progress ? &progress : nullptr}));
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  progress.finish();
-  csv.close();
-  auto& [ts, errors, max_drift, max_loop, max_abs_tau_cmd, max_abs_tau, max_abs_tau_applied, max_abs_tau_impulse, first_cmd_above_limit, first_saturation, cond_min, cond_max, cond_max_t, zeta_J, zeta_Y, leg_min, leg_max, phihat_min, phihat_max, steps_near_singular, first_near_singular, stop_reason, stopped_at, jac_mismatch_max, leg_rate_max, residual_sq, accel_sq, residual_max_rel, residual_samples, tracking_after_settle] = static_cast<StewartRunStats&>(run);
-  const double tau_limit = run.tau_limit;
+  const auto& [ts, errors, max_drift, max_loop, max_abs_tau_cmd, max_abs_tau, max_abs_tau_applied, max_abs_tau_impulse, first_cmd_above_limit, first_saturation, cond_min, cond_max, cond_max_t, zeta_J, zeta_Y, leg_min, leg_max, phihat_min, phihat_max, steps_near_singular, first_near_singular, stop_reason, stopped_at, jac_mismatch_max, leg_rate_max, residual_sq, accel_sq, residual_max_rel, residual_samples, tracking_after_settle] = stats;
 
   Eigen::MatrixXd E(static_cast<Eigen::Index>(errors.size()), 6);
   for (std::size_t r = 0; r < errors.size(); ++r) E.row(static_cast<Eigen::Index>(r)) = errors[r].transpose();
@@ -439,10 +417,8 @@ StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
   // 1 mm on the positions, 1 mrad on the angles: the same number in SI units.
   for (int a = 0; a < 6; ++a) conv_tight.push_back(computeSettlingTime(ts, E.col(a), 1e-3));
   const Eigen::VectorXd iae = computeIae(ts, E);
-  const auto& st = controller.state();
-  const auto adapt = adaptationOf(controller);
   const double tau_max = tau_limit;
-  const double bound = bound39Of(controller, zeta_J, zeta_Y);
+  const double bound = bound39;
 
   Json summary;
   summary["run"] = full_name;
@@ -604,6 +580,49 @@ StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
     mc["holds"] = holds;
     summary["model_consistency"] = mc;
   }
+  return summary;
+}
+
+template <control::Controller C>
+StewartRunResult runStewartWith(C& controller, const StewartRunSetup& setup) {
+  const StewartScenarioConfig& config = setup.config;
+  const std::string& gain_set = setup.gain_set;
+  const std::string& run_name = setup.run_name;
+  const std::string& full_name = setup.full_name;
+  const bool tcac = setup.tcac;
+  const bool with_impulse = setup.with_impulse;
+  const double t_end = setup.t_end;
+  const std::filesystem::path& out_dir = setup.out_dir;
+  engine::FrameRecorder* recorder = setup.recorder;
+  const bool show_progress = setup.show_progress;
+
+  const long n_steps = std::lround(t_end / config.dt);
+  std::filesystem::create_directories(out_dir);
+  std::vector<std::string> columns{"t"};
+  for (const char* a : kAxes) columns.push_back(a);
+  for (const char* a : kAxes) columns.push_back(std::string(a) + "_d");
+  for (int i = 1; i <= 6; ++i) columns.push_back("L" + std::to_string(i));
+  for (int i = 1; i <= 6; ++i) columns.push_back("tau" + std::to_string(i));
+  for (int i = 1; i <= 6; ++i) columns.push_back("tau_cmd" + std::to_string(i));
+  for (const char* p : {"phihat_platform", "phihat_upper", "phihat_lower"}) columns.push_back(p);
+  columns.push_back("loop_error");
+  columns.push_back("cond_J");
+  CsvWriter csv(out_dir / "data.csv", columns);
+
+  Progress progress(full_name, t_end);
+  StewartRun<C> run(setup, controller, csv, n_steps);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const long k = static_cast<long>(
+      runLockstep(controller, run, {n_steps, config.dt, recorder, show_progress ? &progress : nullptr}));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  progress.finish();
+  csv.close();
+  auto& ts = run.ts;
+  auto& errors = run.errors;
+  const std::string& stop_reason = run.stop_reason;
+  const double stopped_at = run.stopped_at;
+  const Json summary = summarizeStewartRun(setup, run, controller.state(), adaptationOf(controller), run.tau_limit,
+                                           bound39Of(controller, run.zeta_J, run.zeta_Y));
   // No wall-clock numbers here (they go to timing.json): summary.json is the same bytes
   // for the same config.
   writeJson(out_dir / "summary.json", summary);
