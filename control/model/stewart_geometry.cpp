@@ -13,15 +13,10 @@ namespace fbsim::control {
 namespace {
 
 [[noreturn]] void fail(const std::string& source, const std::string& field, const std::string& problem) {
-  throw StewartGeometryError("stewart geometry '" + source + "': field '" + field + "': " + problem);
+  throwStewartGeometryFieldError(source, field, problem);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return stewartGeometryNumber(v); }
 
 void checkInertia(const Eigen::Vector3d& I, const std::string& source, const std::string& name) {
   for (int k = 0; k < 3; ++k)
@@ -71,6 +66,17 @@ void checkJointSpread(const StewartPoints& p, const std::string& source, const s
 }
 
 }  // namespace
+
+void throwStewartGeometryFieldError(const std::string& source, const std::string& field, const std::string& problem) {
+  throw StewartGeometryError("stewart geometry '" + source + "': field '" + field + "': " + problem);
+}
+
+std::string stewartGeometryNumber(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
 
 StewartPoints lebret36BaseJoints(const Lebret36Parameters& p) {
   const double s3 = std::sqrt(3.0);

@@ -96,6 +96,13 @@ inline constexpr double kStewartJointCoincidenceTolerance = 1e-9;
 /// (paper (3), one leg's part masses; all legs equal).
 Eigen::Vector3d stewartMassParameters(const StewartGeometry& geometry);
 
+/// Throws StewartGeometryError("stewart geometry '<source>': field '<field>': <problem>"),
+/// the form of every geometry message (validator and file reader).
+[[noreturn]] void throwStewartGeometryFieldError(const std::string& source, const std::string& field,
+                                                 const std::string& problem);
+/// A number as the geometry messages print it (17 significant digits).
+std::string stewartGeometryNumber(double v);
+
 /// Checks a geometry struct built in code (the geometry file reader, control/parsers/stewart_geometry_file.hpp, runs the same checks).
 /// @throws StewartGeometryError naming `source` and the field.
 void validateStewartGeometry(const StewartGeometry& geometry, const std::string& source);

@@ -18,15 +18,10 @@ namespace {
 using nlohmann::json;
 
 [[noreturn]] void fail(const std::string& source, const std::string& field, const std::string& problem) {
-  throw StewartGeometryError("stewart geometry '" + source + "': field '" + field + "': " + problem);
+  throwStewartGeometryFieldError(source, field, problem);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return stewartGeometryNumber(v); }
 
 const json& field(const json& obj, const std::string& source, const std::string& prefix, const char* key) {
   const std::string name = prefix.empty() ? std::string(key) : prefix + "." + key;
