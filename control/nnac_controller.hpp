@@ -38,6 +38,7 @@
 // controller keeps is decided in exactly one place, structureOf() in nnac_controller.cpp.
 
 #include "control/model/arm3_model.hpp"
+#include "control/model/serialize.hpp"
 #include "control/rbf_network.hpp"
 
 #include <Eigen/Core>
@@ -85,6 +86,29 @@ struct NnacParameters {
   double vartheta0 = 0.0;   ///< varthetahat(0)
   double D0 = 0.0;          ///< Dhat(0)
   double r0 = 0.0;          ///< r(0) of (56)
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("k0", k0, spec::positive());
+    a.visit("k1", k1, spec::positive());
+    a.visit("k2", k2, spec::positive());
+    a.visit("Gamma_Theta", Gamma_Theta, spec::positive());
+    a.visit("Gamma_vartheta", Gamma_vartheta, spec::positive());
+    a.visit("Gamma_D", Gamma_D, spec::positive());
+    a.visit("lambda_Theta", lambda_Theta, spec::positive());
+    a.visit("lambda_vartheta", lambda_vartheta, spec::positive());
+    a.visit("lambda_D", lambda_D, spec::positive());
+    a.visit("gamma0", gamma0, spec::positive());
+    a.visit("Theta0", Theta0, spec::finite());
+    a.visit("vartheta0", vartheta0, spec::finite());
+    a.visit("D0", D0, spec::finite());
+    a.visit("r0", r0, spec::nonNegative("be >= 0 and finite (r(t) >= 0, (15))"));
+    a.visit("eps_rho", eps_rho, spec::positive());
+    a.visit("eps_d", eps_d, spec::positive());
+    a.visit("eps_v", eps_v, spec::positive());
+    a.visit("Gamma_r", Gamma_r, spec::positive());
+  }
 };
 
 /// The RBF basis of Phi(e2, x, r): `nodes` centres evenly spaced on the segment from the
@@ -97,6 +121,21 @@ struct NnacRbfSpec {
   Eigen::Vector3d q_lower = Eigen::Vector3d::Zero(), q_upper = Eigen::Vector3d::Zero();    ///< [rad]
   Eigen::Vector3d qd_lower = Eigen::Vector3d::Zero(), qd_upper = Eigen::Vector3d::Zero();  ///< [rad/s]
   double r_lower = 0.0, r_upper = 0.0;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("nodes", nodes, spec::inRange(1, 1000, "be in [1, 1000]"));
+    a.visit("width", width, spec::positive());
+    a.visit("e2_lower", e2_lower, spec::finite());
+    a.visit("e2_upper", e2_upper, spec::finite());
+    a.visit("q_lower", q_lower, spec::finite());
+    a.visit("q_upper", q_upper, spec::finite());
+    a.visit("qd_lower", qd_lower, spec::finite());
+    a.visit("qd_upper", qd_upper, spec::finite());
+    a.visit("r_lower", r_lower, spec::finite());
+    a.visit("r_upper", r_upper, spec::finite());
+  }
 };
 
 struct NnacModel {

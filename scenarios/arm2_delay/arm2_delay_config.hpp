@@ -9,6 +9,7 @@
 #include "control/arm2_l2_controller.hpp"
 #include "control/model/arm2_model.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "scenarios/common/memory_limit.hpp"
 
 #include <array>
@@ -37,6 +38,19 @@ struct ArmConfig {
   double I1 = 2.0 * 1.0 * 1.0 / 12.0;  ///< [kg m^2] m1 l1^2/12 about the centre of mass (5.1) m1bar
   double I2 = 1.0 * 0.8 * 0.8 / 12.0;  ///< [kg m^2] m2 l2^2/12                          (5.1) m2bar
   double g = 9.81;                 ///< [m/s^2] also the Bullet world's gravity (-z)    (5.1) G, (5.3), (5.4)
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("m1", m1, control::spec::positive());
+    a.visit("m2", m2, control::spec::positive());
+    a.visit("l1", l1, control::spec::positive());
+    a.visit("l2", l2, control::spec::positive());
+    a.visit("lc1", lc1, control::spec::positive());
+    a.visit("lc2", lc2, control::spec::positive());
+    a.visit("I1", I1, control::spec::positive());
+    a.visit("I2", I2, control::spec::positive());
+    a.visit("g", g, control::spec::positive());
+  }
 };
 
 /// The simulated arm (Bullet). Its payload is the unknown theta = m_p of (5.2).
@@ -48,6 +62,13 @@ struct PlantConfig {
   double payload_mass = 0.5;
   /// [N m] actuator saturation |tau_i| <= effort_limit; 0 = none. The paper has none.
   double effort_limit = 0.0;
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("urdf", urdf);
+    a.visit("payload_mass", payload_mass, control::spec::inRange(0.0, 1e300, "be positive and finite (Bullet needs a positive link mass)", true, false));
+    a.visit("effort_limit", effort_limit, control::spec::nonNegative("be >= 0 and finite (0 = no saturation)"));
+  }
 };
 
 /// Gains of (5.6)-(5.9) and (4.7). None is printed in the paper; all are CHOSEN here.
@@ -97,6 +118,21 @@ struct ControllerConfig {
   /// [kg] initial function phi(t) = thetahat(t) on [-h, 0] (5.7). CHOSEN: 0, no prior
   /// knowledge of the payload.
   double thetahat_initial = 0.0;
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("law", law);                        // "full" or "pre_feedback": toArm2L2Params
+    a.visit("gradient_theta", gradient_theta);  // "estimate" or "oracle": toArm2L2Params
+    a.visit("q0", q0, control::spec::finite());
+    a.visit("lambda", lambda, control::spec::positiveDiagonal());
+    a.visit("k_d", k_d, control::spec::positiveDiagonal());
+    a.visit("k_d1", k_d1, control::spec::positiveDiagonal());
+    a.visit("gamma0", gamma0, control::spec::positive());
+    a.visit("Q", Q, control::spec::finite());
+    a.visit("h", h, control::spec::finite());
+    a.visit("gamma", gamma, control::spec::positive());
+    a.visit("thetahat_initial", thetahat_initial, control::spec::finite());
+  }
 };
 
 /// Square disturbance w added to the joint torques, GIVEN in section 5.
@@ -104,6 +140,13 @@ struct DisturbanceConfig {
   std::array<double, 2> amplitude{8.0, 6.0};  ///< [N m]                               (5.1) w
   double t_on = 1.0;   ///< [s] on for t_on <= t < t_off (steps k with t_on <= k dt < t_off)
   double t_off = 1.5;  ///< [s]
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("amplitude", amplitude, control::spec::finite());
+    a.visit("t_on", t_on, control::spec::nonNegative());
+    a.visit("t_off", t_off);  // >= t_on: validateArm2DelayConfig
+  }
 };
 
 /// One run: delay h and initial state X0 = [q1, q2, q1', q2'] (GIVEN in section 5).
@@ -113,6 +156,13 @@ struct CaseConfig {
   std::string name;                ///< output sub-folder; [A-Za-z0-9_.-]+, unique
   double delay = 0.5;              ///< [s] h of (2.2), >= 0
   std::array<double, 4> x0{1.57, 0.0, 0.0, 0.0};  ///< [rad, rad, rad/s, rad/s]
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("name", name);  // [A-Za-z0-9_.-]+, unique: validateArm2DelayConfig
+    a.visit("delay", delay, control::spec::nonNegative("be >= 0 s and finite"));
+    a.visit("x0", x0, control::spec::finite());
+  }
 };
 
 struct MetricsConfig {
@@ -125,12 +175,25 @@ struct MetricsConfig {
   /// last thetahat_window seconds. CHOSEN: 1 s and 1e-3 kg.
   double thetahat_window = 1.0;
   double thetahat_tolerance = 1e-3;
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("settling_band", settling_band, control::spec::inRange(0.0, 1e300, "be positive and finite [rad]", true));
+    a.visit("divergence_bound", divergence_bound, control::spec::inRange(0.0, 1e300, "be positive and finite [rad]", true));
+    a.visit("thetahat_window", thetahat_window, control::spec::inRange(0.0, 1e300, "be positive and finite [s]", true));
+    a.visit("thetahat_tolerance", thetahat_tolerance, control::spec::inRange(0.0, 1e300, "be positive and finite [kg]", true));
+  }
 };
 
 struct OutputConfig {
   /// Write every n-th step to data.csv (metrics use every step). CHOSEN: 10 (100 Hz),
   /// fine enough for the figures and keeps CSV formatting out of the step rate.
   int csv_every = 10;
+
+  template <class A>
+  void serialize(A& a) {
+    a.visit("csv_every", csv_every, control::spec::atLeast(1, "be >= 1"));
+  }
 };
 
 struct Arm2DelayConfig {
@@ -148,108 +211,27 @@ struct Arm2DelayConfig {
   };
   MetricsConfig metrics;
   OutputConfig output;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class A>
+  void serialize(A& a) {
+    a.visit("dt", dt, control::spec::inRange(0.0, 0.01, "be in (0, 0.01] s", true));
+    a.visit("t_end", t_end);  // in [dt, 1e5], whole steps: validateArm2DelayConfig
+    a.visit("arm", arm);
+    a.visit("plant", plant);
+    a.visit("controller", controller);
+    a.visit("disturbance", disturbance);
+    a.visit("cases", cases);
+    a.visit("metrics", metrics);
+    a.visit("output", output);
+  }
 };
 
-// ---- JSON ----------------------------------------------------------------------------------
+// ---- JSON: the one mechanism (scenarios/common/config_archive.hpp) ----
 
-inline void to_json(Json& j, const ArmConfig& a) {
-  j = Json{{"m1", a.m1}, {"m2", a.m2}, {"l1", a.l1}, {"l2", a.l2}, {"lc1", a.lc1},
-           {"lc2", a.lc2}, {"I1", a.I1}, {"I2", a.I2}, {"g", a.g}};
-}
-inline void from_json(const Json& j, ArmConfig& a) {
-  j.at("m1").get_to(a.m1);
-  j.at("m2").get_to(a.m2);
-  j.at("l1").get_to(a.l1);
-  j.at("l2").get_to(a.l2);
-  j.at("lc1").get_to(a.lc1);
-  j.at("lc2").get_to(a.lc2);
-  j.at("I1").get_to(a.I1);
-  j.at("I2").get_to(a.I2);
-  j.at("g").get_to(a.g);
-}
-inline void to_json(Json& j, const PlantConfig& p) {
-  j = Json{{"urdf", p.urdf}, {"payload_mass", p.payload_mass}, {"effort_limit", p.effort_limit}};
-}
-inline void from_json(const Json& j, PlantConfig& p) {
-  j.at("urdf").get_to(p.urdf);
-  j.at("payload_mass").get_to(p.payload_mass);
-  j.at("effort_limit").get_to(p.effort_limit);
-}
-inline void to_json(Json& j, const ControllerConfig& c) {
-  j = Json{{"law", c.law},       {"gradient_theta", c.gradient_theta}, {"q0", c.q0},
-           {"lambda", c.lambda}, {"k_d", c.k_d},
-           {"k_d1", c.k_d1},     {"gamma0", c.gamma0},
-           {"Q", c.Q},           {"h", c.h},
-           {"gamma", c.gamma},   {"thetahat_initial", c.thetahat_initial}};
-}
-inline void from_json(const Json& j, ControllerConfig& c) {
-  j.at("law").get_to(c.law);
-  j.at("gradient_theta").get_to(c.gradient_theta);
-  j.at("q0").get_to(c.q0);
-  j.at("lambda").get_to(c.lambda);
-  j.at("k_d").get_to(c.k_d);
-  j.at("k_d1").get_to(c.k_d1);
-  j.at("gamma0").get_to(c.gamma0);
-  j.at("Q").get_to(c.Q);
-  j.at("h").get_to(c.h);
-  j.at("gamma").get_to(c.gamma);
-  j.at("thetahat_initial").get_to(c.thetahat_initial);
-}
-inline void to_json(Json& j, const DisturbanceConfig& d) {
-  j = Json{{"amplitude", d.amplitude}, {"t_on", d.t_on}, {"t_off", d.t_off}};
-}
-inline void from_json(const Json& j, DisturbanceConfig& d) {
-  j.at("amplitude").get_to(d.amplitude);
-  j.at("t_on").get_to(d.t_on);
-  j.at("t_off").get_to(d.t_off);
-}
-inline void to_json(Json& j, const CaseConfig& c) { j = Json{{"name", c.name}, {"delay", c.delay}, {"x0", c.x0}}; }
-inline void from_json(const Json& j, CaseConfig& c) {
-  // Arrays are replaced whole by mergeConfig, so the keys of a case are checked here.
-  if (!j.is_object()) throw ConfigError("config: every entry of 'cases' must be an object {name, delay, x0}");
-  for (const auto& [key, value] : j.items()) {
-    if (key != "name" && key != "delay" && key != "x0") throw ConfigError("config: unknown key 'cases[].'" + key + "'");
-  }
-  j.at("name").get_to(c.name);
-  j.at("delay").get_to(c.delay);
-  j.at("x0").get_to(c.x0);
-}
-inline void to_json(Json& j, const MetricsConfig& m) {
-  j = Json{{"settling_band", m.settling_band},
-           {"divergence_bound", m.divergence_bound},
-           {"thetahat_window", m.thetahat_window},
-           {"thetahat_tolerance", m.thetahat_tolerance}};
-}
-inline void from_json(const Json& j, MetricsConfig& m) {
-  j.at("settling_band").get_to(m.settling_band);
-  j.at("divergence_bound").get_to(m.divergence_bound);
-  j.at("thetahat_window").get_to(m.thetahat_window);
-  j.at("thetahat_tolerance").get_to(m.thetahat_tolerance);
-}
-inline void to_json(Json& j, const OutputConfig& o) { j = Json{{"csv_every", o.csv_every}}; }
-inline void from_json(const Json& j, OutputConfig& o) { j.at("csv_every").get_to(o.csv_every); }
-inline void to_json(Json& j, const Arm2DelayConfig& c) {
-  j = Json{{"dt", c.dt},
-           {"t_end", c.t_end},
-           {"arm", c.arm},
-           {"plant", c.plant},
-           {"controller", c.controller},
-           {"disturbance", c.disturbance},
-           {"cases", c.cases},
-           {"metrics", c.metrics},
-           {"output", c.output}};
-}
-inline void from_json(const Json& j, Arm2DelayConfig& c) {
-  j.at("dt").get_to(c.dt);
-  j.at("t_end").get_to(c.t_end);
-  j.at("arm").get_to(c.arm);
-  j.at("plant").get_to(c.plant);
-  j.at("controller").get_to(c.controller);
-  j.at("disturbance").get_to(c.disturbance);
-  j.at("cases").get_to(c.cases);
-  j.at("metrics").get_to(c.metrics);
-  j.at("output").get_to(c.output);
-}
+inline void to_json(Json& j, const Arm2DelayConfig& c) { j = toConfigJson(c); }
+/// Only the keys present change; @throws ConfigError naming the key.
+inline void from_json(const Json& j, Arm2DelayConfig& c) { readConfig(j, c, "config"); }
 
 // ---- conversion and validation ---------------------------------------------------------------
 
@@ -349,53 +331,23 @@ inline std::string indexed(const std::string& key, std::size_t i) { return key +
 /// the cases, the conditions of Theorem 4.1, and the memory the run would keep
 /// (kRunMemoryLimitBytes). @throws ConfigError.
 inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
-  using detail::indexed;
-  using detail::requireFinite;
-  using detail::requirePositiveFinite;
-  require(std::isfinite(cfg.dt) && cfg.dt > 0.0 && cfg.dt <= 0.01, "dt", "be in (0, 0.01] s", cfg.dt);
+  // Every field's range and finiteness, as declared in serialize() (the key named).
+  checkSpecs(cfg);
   require(std::isfinite(cfg.t_end) && cfg.t_end >= cfg.dt && cfg.t_end <= 1e5, "t_end", "be in [dt, 1e5] s",
           cfg.t_end);
   const double steps = cfg.t_end / cfg.dt;
   require(std::abs(steps - std::round(steps)) <= 1e-9 * steps, "t_end", "be a whole number of steps dt", cfg.t_end);
   // arm: the analytic model (and, through checkUrdfMatchesArm, the URDF's arm).
-  const std::pair<const char*, double> arm[] = {{"m1", cfg.arm.m1},   {"m2", cfg.arm.m2}, {"l1", cfg.arm.l1},
-                                                {"l2", cfg.arm.l2},   {"lc1", cfg.arm.lc1}, {"lc2", cfg.arm.lc2},
-                                                {"I1", cfg.arm.I1},   {"I2", cfg.arm.I2}, {"g", cfg.arm.g}};
-  for (const auto& [name, value] : arm) requirePositiveFinite(value, std::string("arm.") + name);
   try {
     control::validateArm2Model(toArm2Model(cfg.arm));
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("config: 'arm': ") + e.what());
   }
-  requirePositiveFinite(cfg.plant.payload_mass, "plant.payload_mass", "(Bullet needs a positive link mass)");
-  require(std::isfinite(cfg.plant.effort_limit) && cfg.plant.effort_limit >= 0.0, "plant.effort_limit",
-          "be >= 0 and finite (0 = no saturation)", cfg.plant.effort_limit);
   if (cfg.plant.urdf.empty()) throw ConfigError("config: 'plant.urdf' must name a URDF file");
-  // controller: every number named here; the structural conditions (Q symmetric positive
-  // definite, h full rank, Theorem 4.1's gamma) by validateArm2L2Params below, per case.
-  const ControllerConfig& k = cfg.controller;
-  for (std::size_t i = 0; i < 2; ++i) {
-    requireFinite(k.q0[i], indexed("controller.q0", i));
-    requirePositiveFinite(k.lambda[i], indexed("controller.lambda", i));
-    requirePositiveFinite(k.k_d[i], indexed("controller.k_d", i));
-    requirePositiveFinite(k.k_d1[i], indexed("controller.k_d1", i));
-    for (std::size_t j = 0; j < 2; ++j) requireFinite(k.h[i][j], indexed(indexed("controller.h", i), j));
-  }
-  for (std::size_t i = 0; i < 5; ++i)
-    for (std::size_t j = 0; j < 5; ++j) requireFinite(k.Q[i][j], indexed(indexed("controller.Q", i), j));
-  requirePositiveFinite(k.gamma0, "controller.gamma0");
-  requirePositiveFinite(k.gamma, "controller.gamma");
-  requireFinite(k.thetahat_initial, "controller.thetahat_initial");
-  for (std::size_t i = 0; i < 2; ++i) requireFinite(cfg.disturbance.amplitude[i], indexed("disturbance.amplitude", i));
-  require(std::isfinite(cfg.disturbance.t_on) && cfg.disturbance.t_on >= 0.0, "disturbance.t_on", "be >= 0 and finite",
-          cfg.disturbance.t_on);
+  // controller: the structural conditions (Q symmetric positive definite, h full rank,
+  // Theorem 4.1's gamma) by validateArm2L2Params below, per case.
   require(std::isfinite(cfg.disturbance.t_off) && cfg.disturbance.t_off >= cfg.disturbance.t_on, "disturbance.t_off",
           "be >= disturbance.t_on and finite", cfg.disturbance.t_off);
-  requirePositiveFinite(cfg.metrics.settling_band, "metrics.settling_band", "[rad]");
-  requirePositiveFinite(cfg.metrics.divergence_bound, "metrics.divergence_bound", "[rad]");
-  requirePositiveFinite(cfg.metrics.thetahat_window, "metrics.thetahat_window", "[s]");
-  requirePositiveFinite(cfg.metrics.thetahat_tolerance, "metrics.thetahat_tolerance", "[kg]");
-  require(cfg.output.csv_every >= 1, "output.csv_every", "be >= 1", cfg.output.csv_every);
   if (cfg.cases.empty()) throw ConfigError("config: 'cases' must list at least one run");
   std::set<std::string> names;
   for (std::size_t i = 0; i < cfg.cases.size(); ++i) {
@@ -407,8 +359,6 @@ inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
                         "\")");
     }
     if (!names.insert(c.name).second) throw ConfigError("config: '" + key + ".name' repeats \"" + c.name + "\"");
-    require(std::isfinite(c.delay) && c.delay >= 0.0, key + ".delay", "be >= 0 s and finite", c.delay);
-    for (std::size_t j = 0; j < 4; ++j) requireFinite(c.x0[j], indexed(key + ".x0", j));
   }
   // Memory (before the controllers, whose delay lines would allocate it).
   const Arm2MemoryEstimate mem = estimateArm2Memory(cfg);

@@ -19,6 +19,7 @@
 #include "scenarios/arm2_delay/arm2_delay_run.hpp"
 #include "scenarios/common/cli.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/plots.hpp"
 
@@ -63,9 +64,9 @@ int main(int argc, char** argv) {
     sc::addRenderOptions(app, render);
     if (const auto rc = sc::parseCommandLine(app, argc, argv)) return *rc;
 
-    sc::Json config = sc::resolveConfig(sc::Json(arm2::Arm2DelayConfig{}), config_file, settings);
-    if (t_end) config["t_end"] = *t_end;
-    arm2::Arm2DelayConfig cfg = sc::configFromJson<arm2::Arm2DelayConfig>(config, "config");
+    const arm2::Arm2DelayConfig defaults;
+    arm2::Arm2DelayConfig cfg = sc::resolveConfigStruct(defaults, config_file, settings);
+    if (t_end) cfg.t_end = *t_end;
     if (!case_name.empty()) {
       std::vector<arm2::CaseConfig> picked;
       std::string names;

@@ -13,6 +13,7 @@
 #include "scenarios/arm3_coupled/arm3_coupled_run.hpp"
 #include "scenarios/common/cli.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/plots.hpp"
 
@@ -47,11 +48,12 @@ int main(int argc, char** argv) {
     addRenderOptions(app, render);
     if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
-    Json config_json = resolveConfig(Json(Arm3CoupledConfig{}), config_file, settings);
-    if (t_end) config_json["simulation"]["t_end"] = *t_end;
-    if (!controller.empty()) config_json["evaluation"]["controllers"] = Json::array({controller});
-    const auto config = configFromJson<Arm3CoupledConfig>(config_json, "arm3_coupled config");
+    const Arm3CoupledConfig defaults;
+    Arm3CoupledConfig config = resolveConfigStruct(defaults, config_file, settings);
+    if (t_end) config.simulation.t_end = *t_end;
+    if (!controller.empty()) config.evaluation.controllers = {controller};
     config.validate();
+    const Json config_json = toConfigJson(config);
     if (print_config) {
       std::cout << config_json.dump(2) << "\n";
       return 0;

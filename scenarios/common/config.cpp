@@ -287,21 +287,27 @@ Json mergeConfig(const Json& defaults, const Json& overrides, const std::string&
   return out;
 }
 
-void applySetting(Json& config, const std::string& assignment) {
+Json settingPatch(const std::string& assignment, std::string& where) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw ConfigError("--set '" + settingName(assignment) + "': expected KEY=VALUE");
   }
   const std::string key = assignment.substr(0, eq);
-  const std::string where = "--set " + settingName(key);
+  where = "--set " + settingName(key);
   const std::vector<std::string> parts = splitKey(key, where);
   Json patch = parseSettingValue(assignment.substr(eq + 1), where);
-  // Build {"a": {"b": {"c": value}}} and merge it.
+  // Build {"a": {"b": {"c": value}}}.
   for (auto it = parts.rbegin(); it != parts.rend(); ++it) {
     Json wrap = Json::object();
     wrap[*it] = std::move(patch);
     patch = std::move(wrap);
   }
+  return patch;
+}
+
+void applySetting(Json& config, const std::string& assignment) {
+  std::string where;
+  const Json patch = settingPatch(assignment, where);
   config = mergeConfig(config, patch, where);
 }
 

@@ -62,6 +62,12 @@ Json mergeConfig(const Json& defaults, const Json& overrides, const std::string&
 /// same checks as mergeConfig. @throws ConfigError naming the setting.
 void applySetting(Json& config, const std::string& assignment);
 
+/// The patch {"a": {"b": {"c": VALUE}}} of one "a.b.c=VALUE" setting (VALUE as
+/// parseSettingValue); `where` is set to its name in messages ("--set a.b.c").
+/// @throws ConfigError naming the setting (no '=', an empty key component, a key of more
+/// than kMaxConfigDepth components, a value as parseSettingValue refuses).
+Json settingPatch(const std::string& assignment, std::string& where);
+
 /// Defaults, then the file (if not empty), then the settings, in that order.
 Json resolveConfig(const Json& defaults, const std::filesystem::path& file, const std::vector<std::string>& settings);
 
