@@ -88,6 +88,15 @@ struct StewartComputedTorqueParams {
   ///         if a gain entry is not finite and > 0, gravity is not finite and >= 0, or the
   ///         actuator parameters are invalid.
   void validate() const;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("K_D", K_D, spec::positiveDiagonal());
+    a.visit("K_P", K_P, spec::positiveDiagonal());
+    a.visit("actuator", actuator);
+    a.visit("gravity", gravity, spec::nonNegative());
+  }
 };
 
 /// Desired motion at one instant: q_des, q_des', q_des'' (m, rad; Euler-angle rates).

@@ -69,6 +69,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
+#include "control/model/serialize.hpp"
 #include "control/projection.hpp"
 
 namespace fbsim::control {
@@ -96,6 +97,19 @@ struct StewartAdaptiveLawParams {
   ///         [phi_lo, phi_hi], or anything is not finite.
   void validate(const char* owner = "StewartAdaptiveLawParams") const;
   ParameterBox box() const;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp); a
+  /// vector may be one number s for s*[1 1 1]. When phi_lo is given and phihat0 is not,
+  /// phihat0 follows phi_lo (section 4's rule phihat(0) = phi_lo).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("Gamma", Gamma, spec::positiveDiagonal());
+    a.visit("eps", eps, spec::positive());
+    a.visit("phi_hi", phi_hi, spec::finite().diag());
+    const bool lo_given = a.visit("phi_lo", phi_lo, spec::finite().diag());
+    const bool phihat0_given = a.visit("phihat0", phihat0, spec::finite().diag());
+    if (lo_given && !phihat0_given) phihat0 = phi_lo;
+  }
 };
 
 /// Leg-force output stage shared by both controllers.
@@ -113,6 +127,14 @@ struct StewartActuatorParams {
   /// @throws std::invalid_argument naming the field if tau_max <= 0, max_condition_number
   ///         < 1, or a value is not finite.
   void validate(const char* owner = "StewartActuatorParams") const;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("max_condition_number", max_condition_number, spec::atLeast(1.0, "be >= 1 and finite"));
+    a.visit("saturate", saturate);
+    a.visit("tau_max", tau_max, spec::positive());
+  }
 };
 
 /// TCAC (17) parameters; defaults are Table 1 of the paper.
@@ -132,6 +154,21 @@ struct TcacParams {
   /// @throws std::invalid_argument naming the field if a gain entry is not > 0, alpha is
   ///         not in (0, 1), or the adaptation/actuator parameters are invalid.
   void validate() const;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp); a gain
+  /// diagonal may be one number s for s I. alpha's range (0, 1) is checked by validate().
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("K_D", K_D, spec::positiveDiagonal());
+    a.visit("K_P1", K_P1, spec::positiveDiagonal());
+    a.visit("K_P2", K_P2, spec::positiveDiagonal());
+    a.visit("L_D", L_D, spec::positiveDiagonal());
+    a.visit("L_P1", L_P1, spec::positiveDiagonal());
+    a.visit("L_P2", L_P2, spec::positiveDiagonal());
+    a.visit("actuator", actuator);
+    a.visit("adaptation", adaptation);
+    a.visit("alpha", alpha);
+  }
 };
 
 /// AC baseline (22) parameters; defaults are Table 1 of the paper.
@@ -143,6 +180,15 @@ struct AcParams {
 
   /// @throws std::invalid_argument naming the field as TcacParams::validate.
   void validate() const;
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("L_D", L_D, spec::positiveDiagonal());
+    a.visit("L_P", L_P, spec::positiveDiagonal());
+    a.visit("actuator", actuator);
+    a.visit("adaptation", adaptation);
+  }
 };
 
 /// Measurements and references for one control step.

@@ -1,6 +1,8 @@
 #pragma once
 // Pinhole camera for the offscreen renderer, settable from a scenario's JSON config.
 
+#include "control/model/serialize.hpp"
+
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 
@@ -19,6 +21,20 @@ struct Camera {
   int height = 480;                      ///< image height [px]
   double z_near = 0.05;                  ///< near clipping distance [m], > 0
   double z_far = 200.0;                  ///< far clipping distance [m], > z_near
+
+  /// The config keys (control/model/serialize.hpp), in the order they are written; the
+  /// rest of the checks (eye on the target, up parallel, fov, size): validateCamera.
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("far", z_far, control::spec::finite());
+    a.visit("fov_y_deg", fov_y_deg, control::spec::finite());
+    a.visit("height", height);
+    a.visit("near", z_near, control::spec::finite());
+    a.visit("position", p_WC, control::spec::finite());
+    a.visit("target", p_WT, control::spec::finite());
+    a.visit("up", up_W, control::spec::finite());
+    a.visit("width", width);
+  }
 };
 
 /// Largest image edge OSMesa accepts (its OSMESA_MAX_WIDTH / OSMESA_MAX_HEIGHT).

@@ -3,6 +3,8 @@
 #include "scenarios/common/memory_limit.hpp"
 
 #include <algorithm>
+#include <functional>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -10,22 +12,6 @@
 
 namespace fbsim::scenario {
 namespace {
-
-// The controllers' and camera's own (de)serialisers speak nlohmann::json; the scenario
-// config is ordered (keys print in declaration order), so convert through text.
-template <class T>
-Json toOrdered(const T& value) {
-  return Json::parse(nlohmann::json(value).dump());
-}
-
-template <class T>
-T fromOrdered(const Json& j, const std::string& key) {
-  try {
-    return nlohmann::json::parse(j.dump()).get<T>();
-  } catch (const std::exception& e) {
-    throw ConfigError("config: '" + key + "': " + e.what());
-  }
-}
 
 void requirePositiveFinite(double v, const std::string& key) {
   require(std::isfinite(v) && v > 0.0, key, "be positive and finite", v);
@@ -52,46 +38,19 @@ bool validSetName(const std::string& name) {
   return true;
 }
 
-// The override `over` (a partial TcacParams / AcParams object) applied on top of `base`.
+// The override `over` (a partial TcacParams / AcParams object) read onto `base`, its
+// ranges checked (the key named) and the parameters validated.
 template <class Params>
 Params applyOverride(const Params& base, const Json& over, const std::string& key) {
   Params p = base;
+  readConfig(over, p, "config", key);  // only the keys present; phihat0 follows phi_lo
+  checkSpecs(p, key);
   try {
-    from_json(nlohmann::json::parse(over.dump()), p);  // only the keys present; validates
+    p.validate();
   } catch (const std::exception& e) {
     throw ConfigError("config: '" + key + "': " + e.what());
   }
   return p;
-}
-
-// Free merge under gain_set_overrides: objects key by key, null removes, anything else replaces.
-void mergeFree(Json& target, const Json& patch) {
-  if (!patch.is_object() || !target.is_object()) {
-    target = patch;
-    return;
-  }
-  for (auto it = patch.begin(); it != patch.end(); ++it) {
-    if (it.value().is_null()) {
-      target.erase(it.key());
-    } else if (target.contains(it.key()) && target[it.key()].is_object() && it.value().is_object()) {
-      mergeFree(target[it.key()], it.value());
-    } else {
-      target[it.key()] = it.value();
-    }
-  }
-}
-
-// Merges `overrides` into `config`: gain_set_overrides freely, the rest by mergeConfig's rules.
-void mergeStewart(Json& config, Json overrides, const std::string& where) {
-  if (!overrides.is_object()) throw ConfigError(where + ": the config must be a JSON object");
-  if (overrides.contains(kGainSetsKey)) {
-    const Json patch = overrides[kGainSetsKey];
-    if (!patch.is_object())
-      throw ConfigError(where + ": '" + std::string(kGainSetsKey) + "' must be an object {name: {tcac, ac}}");
-    mergeFree(config[kGainSetsKey], patch);
-    overrides.erase(kGainSetsKey);
-  }
-  config = mergeConfig(config, overrides, where);
 }
 
 }  // namespace
@@ -148,39 +107,8 @@ control::AcParams StewartScenarioConfig::acParams(const std::string& gain_set) c
 }
 
 Json resolveStewartConfig(const std::filesystem::path& file, const std::vector<std::string>& settings) {
-  Json config = toJson(StewartScenarioConfig{});
-  if (!file.empty()) mergeStewart(config, loadJsonFile(file), file.string());
-  for (const auto& assignment : settings) {
-    const auto eq = assignment.find('=');
-    const std::string key = eq == std::string::npos ? assignment : assignment.substr(0, eq);
-    if (key != kGainSetsKey && key.rfind(std::string(kGainSetsKey) + ".", 0) != 0) {
-      applySetting(config, assignment);  // the common rules
-      continue;
-    }
-    if (eq == std::string::npos) throw ConfigError("--set '" + assignment + "': expected KEY=VALUE");
-    Json value;
-    try {
-      value = Json::parse(assignment.substr(eq + 1));
-    } catch (const nlohmann::json::parse_error&) {
-      value = assignment.substr(eq + 1);
-    }
-    // {"gain_set_overrides": {"a": {"b": value}}} from "gain_set_overrides.a.b".
-    std::vector<std::string> parts;
-    std::string rest = key;
-    for (std::size_t pos; (pos = rest.find('.')) != std::string::npos; rest = rest.substr(pos + 1))
-      parts.push_back(rest.substr(0, pos));
-    parts.push_back(rest);
-    for (const auto& part : parts)
-      if (part.empty()) throw ConfigError("--set " + key + ": empty key component");
-    Json patch = std::move(value);
-    for (auto it = parts.rbegin(); it != parts.rend(); ++it) {
-      Json wrap = Json::object();
-      wrap[*it] = std::move(patch);
-      patch = std::move(wrap);
-    }
-    mergeStewart(config, patch, "--set " + key);
-  }
-  return config;
+  const StewartScenarioConfig defaults;
+  return toJson(resolveConfigStruct(defaults, file, settings));
 }
 
 engine::Camera StewartScenarioConfig::defaultCamera() {
@@ -192,6 +120,20 @@ engine::Camera StewartScenarioConfig::defaultCamera() {
 }
 
 void StewartScenarioConfig::validate() const {
+  // Every field's range and finiteness, as declared in serialize() (the key named).
+  checkSpecs(*this);
+  // The base parameters check themselves (before the gain sets built on them).
+  const std::pair<const char*, std::function<void()>> checks[] = {
+      {"tcac", [this] { tcac.validate(); }},
+      {"ac", [this] { ac.validate(); }},
+      {"camera", [this] { engine::validateCamera(camera); }}};
+  for (const auto& [key, check] : checks) {
+    try {
+      check();
+    } catch (const std::exception& e) {
+      throw ConfigError(std::string("config: '") + key + "': " + e.what());
+    }
+  }
   if (geometry.empty()) throw ConfigError("config: 'geometry' must name a preset");
   require(std::isfinite(dt) && dt > 0.0 && dt <= 0.01, "dt", "be in (0, 0.01] s", dt);
   require(std::isfinite(t_end) && t_end > 0.0 && t_end <= 1e4, "t_end", "be in (0, 1e4] s", t_end);
@@ -256,15 +198,8 @@ void StewartScenarioConfig::validate() const {
     try {
       m.computed_torque.validate();
     } catch (const std::exception& e) {
-      throw ConfigError(std::string("config: model_check.computed_torque: ") + e.what());
+      throw ConfigError(std::string("config: 'model_check.computed_torque': ") + e.what());
     }
-  }
-  try {
-    tcac.validate();
-    ac.validate();
-    engine::validateCamera(camera);
-  } catch (const std::exception& e) {
-    throw ConfigError(std::string("config: ") + e.what());
   }
   {
     const double runs_kept = static_cast<double>(gain_sets.size() * runs.size());
@@ -290,123 +225,13 @@ double StewartScenarioConfig::estimatedMemoryBytes() const {
   return bytes;
 }
 
-Json toJson(const StewartScenarioConfig& c) {
-  Json j;
-  j["geometry"] = c.geometry;
-  j["dt"] = c.dt;
-  j["t_end"] = c.t_end;
-  j["q0"] = c.q0;
-  j["qd"] = c.qd;
-  j["gravity"] = c.gravity;
-  j["runs"] = c.runs;
-  j["impulse"] = {{"amplitude", c.impulse.amplitude}, {"t_on", c.impulse.t_on}, {"t_off", c.impulse.t_off}};
-  j["tcac"] = toOrdered(c.tcac);
-  j["ac"] = toOrdered(c.ac);
-  j["gain_sets"] = c.gain_sets;
-  Json sets = Json::object();
-  for (const auto& g : c.gain_set_overrides) sets[g.name] = {{"note", g.note}, {"tcac", g.tcac}, {"ac", g.ac}};
-  j[kGainSetsKey] = sets;
-  j["recovery_band"] = {{"position_m", c.recovery_band.position_m}, {"angle_rad", c.recovery_band.angle_rad}};
-  {
-    const auto& m = c.model_check;
-    j["model_check"] = {{"enabled", m.enabled},
-                        {"computed_torque", toOrdered(m.computed_torque)},
-                        {"amplitude", m.amplitude},
-                        {"frequency", m.frequency},
-                        {"t_end", m.t_end},
-                        {"settle_time", m.settle_time},
-                        {"tracking_tolerance", m.tracking_tolerance},
-                        {"jacobian_tolerance", m.jacobian_tolerance},
-                        {"residual_tolerance", m.residual_tolerance}};
-  }
-  j["fault"] = toString(c.fault);
-  j["solver"] = engine::toString(c.solver);
-  j["solver_iterations"] = c.solver_iterations;
-  j["erp"] = c.erp;
-  j["max_applied_impulse"] = c.max_applied_impulse;
-  j["loop_projection"] = engine::toString(c.loop_projection);
-  j["loop_error_limit"] = c.loop_error_limit;
-  j["divergence_limit"] = c.divergence_limit;
-  j["condition_warning"] = c.condition_warning;
-  j["enforce_leg_limits"] = c.enforce_leg_limits;
-  j["leg_stroke_limits"] = c.leg_stroke_limits;
-  j["csv_stride"] = c.csv_stride;
-  j["camera"] = toOrdered(c.camera);
-  return j;
-}
+Json toJson(const StewartScenarioConfig& c) { return toConfigJson(c); }
 
 StewartScenarioConfig stewartConfigFromJson(const Json& j) {
   StewartScenarioConfig c;
-  try {
-    c.geometry = j.at("geometry").get<std::string>();
-    c.dt = j.at("dt").get<double>();
-    c.t_end = j.at("t_end").get<double>();
-    c.q0 = j.at("q0").get<std::vector<double>>();
-    c.qd = j.at("qd").get<std::vector<double>>();
-    c.gravity = j.at("gravity").get<double>();
-    c.runs = j.at("runs").get<std::vector<std::string>>();
-    c.impulse.amplitude = j.at("impulse").at("amplitude").get<double>();
-    c.impulse.t_on = j.at("impulse").at("t_on").get<double>();
-    c.impulse.t_off = j.at("impulse").at("t_off").get<double>();
-    c.gain_sets = j.at("gain_sets").get<std::vector<std::string>>();
-    c.recovery_band.position_m = j.at("recovery_band").at("position_m").get<double>();
-    c.recovery_band.angle_rad = j.at("recovery_band").at("angle_rad").get<double>();
-    c.solver_iterations = j.at("solver_iterations").get<int>();
-    c.erp = j.at("erp").get<double>();
-    c.max_applied_impulse = j.at("max_applied_impulse").get<double>();
-    c.loop_error_limit = j.at("loop_error_limit").get<double>();
-    c.divergence_limit = j.at("divergence_limit").get<double>();
-    c.condition_warning = j.at("condition_warning").get<double>();
-    c.enforce_leg_limits = j.at("enforce_leg_limits").get<bool>();
-    c.leg_stroke_limits = j.at("leg_stroke_limits").get<bool>();
-    c.csv_stride = j.at("csv_stride").get<int>();
-    const Json& m = j.at("model_check");
-    c.model_check.enabled = m.at("enabled").get<bool>();
-    c.model_check.amplitude = m.at("amplitude").get<std::vector<double>>();
-    c.model_check.frequency = m.at("frequency").get<double>();
-    c.model_check.t_end = m.at("t_end").get<double>();
-    c.model_check.settle_time = m.at("settle_time").get<double>();
-    c.model_check.tracking_tolerance = m.at("tracking_tolerance").get<double>();
-    c.model_check.jacobian_tolerance = m.at("jacobian_tolerance").get<double>();
-    c.model_check.residual_tolerance = m.at("residual_tolerance").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw ConfigError(std::string("config: ") + e.what());
-  }
-  try {
-    c.solver = engine::parseConstraintSolver(j.at("solver").get<std::string>());
-    c.loop_projection = engine::parseLoopProjection(j.at("loop_projection").get<std::string>());
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(std::string("config: ") + e.what());
-  }
-  c.fault = parseStewartFault(j.at("fault").get<std::string>());
-  c.model_check.computed_torque =
-      fromOrdered<control::StewartComputedTorqueParams>(j.at("model_check").at("computed_torque"), "model_check.computed_torque");
-  c.tcac = fromOrdered<control::TcacParams>(j.at("tcac"), "tcac");
-  c.ac = fromOrdered<control::AcParams>(j.at("ac"), "ac");
-  c.camera = fromOrdered<engine::Camera>(j.at("camera"), "camera");
-  c.gain_set_overrides.clear();
-  const Json& sets = j.at(kGainSetsKey);
-  if (!sets.is_object()) throw ConfigError(std::string("config: '") + kGainSetsKey + "' must be an object");
-  for (auto it = sets.begin(); it != sets.end(); ++it) {
-    const std::string key = std::string(kGainSetsKey) + "." + it.key();
-    if (!it.value().is_object()) throw ConfigError("config: '" + key + "' must be an object {note, tcac, ac}");
-    StewartGainSet g;
-    g.name = it.key();
-    for (auto f = it.value().begin(); f != it.value().end(); ++f) {
-      if (f.key() == "note") {
-        if (!f.value().is_string()) throw ConfigError("config: '" + key + ".note' must be a string");
-        g.note = f.value().get<std::string>();
-      } else if (f.key() == "tcac" || f.key() == "ac") {
-        if (!f.value().is_object())
-          throw ConfigError("config: '" + key + "." + f.key() + "' must be an object (an override of '" + f.key() +
-                            "')");
-        (f.key() == "tcac" ? g.tcac : g.ac) = f.value();
-      } else {
-        throw ConfigError("config: unknown key '" + key + "." + f.key() + "' (a gain set has note, tcac, ac)");
-      }
-    }
-    c.gain_set_overrides.push_back(std::move(g));
-  }
+  // A written config lists every gain set it has: the sets are its, not the defaults'.
+  if (j.is_object() && j.contains(kGainSetsKey)) c.gain_set_overrides.clear();
+  readConfig(j, c, "config");
   c.validate();
   return c;
 }

@@ -14,6 +14,7 @@
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
 #include "scenarios/common/config.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "scenarios/stewart/stewart_recovery.hpp"
 
 #include <filesystem>
@@ -29,6 +30,13 @@ struct StewartImpulse {
   double amplitude = 5e4;  ///< [N], added to every leg force after saturation
   double t_on = 0.4;       ///< [s]
   double t_off = 0.41;     ///< [s], the impulse acts for t_on <= t < t_off
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("amplitude", amplitude, control::spec::finite());
+    a.visit("t_on", t_on, control::spec::nonNegative());
+    a.visit("t_off", t_off);  // later than t_on: validate()
+  }
 };
 
 /// One named set of controller gains: an override of the base `tcac` / `ac` parameters
@@ -40,6 +48,17 @@ struct StewartGainSet {
   std::string note;  ///< why the set exists (kept in config.json)
   Json tcac = Json::object();  ///< override of the base tcac parameters ({} = Table 1)
   Json ac = Json::object();    ///< override of the base ac parameters
+
+  /// Written as "<name>": {note, tcac, ac} under gain_set_overrides (config_archive.hpp);
+  /// tcac and ac are partial TcacParams / AcParams objects, merged key by key (null
+  /// removes a key) and read onto the base when the set is used (tcacParams, acParams).
+  static constexpr bool kKeyedByName = true;
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("note", note);
+    a.visit("tcac", tcac);
+    a.visit("ac", ac);
+  }
 };
 
 /// The end-to-end check that the analytic model (control/model/stewart_dynamics.hpp), the leg
@@ -72,6 +91,19 @@ struct StewartModelCheck {
   double tracking_tolerance = 3e-4;   ///< [m or rad]
   double jacobian_tolerance = 1e-6;   ///< relative
   double residual_tolerance = 1e-2;   ///< relative RMS
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("enabled", enabled);
+    a.visit("computed_torque", computed_torque);
+    a.visit("amplitude", amplitude);  // 6 entries within +-0.5: validate()
+    a.visit("frequency", frequency, control::spec::inRange(0.0, 10.0, "be in (0, 10] Hz", true));
+    a.visit("t_end", t_end, control::spec::inRange(0.0, 100.0, "be in (0, 100] s", true));
+    a.visit("settle_time", settle_time);  // in [0, t_end): validate()
+    a.visit("tracking_tolerance", tracking_tolerance, control::spec::positive());
+    a.visit("jacobian_tolerance", jacobian_tolerance, control::spec::positive());
+    a.visit("residual_tolerance", residual_tolerance, control::spec::positive());
+  }
 };
 
 /// What a run is given wrong on purpose, to show that the checks can fail ("none" in
@@ -175,6 +207,42 @@ struct StewartScenarioConfig {
   engine::Camera camera = defaultCamera();
 
   static engine::Camera defaultCamera();
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    namespace sp = control::spec;
+    a.visit("geometry", geometry);
+    a.visit("dt", dt, sp::inRange(0.0, 0.01, "be in (0, 0.01] s", true));
+    a.visit("t_end", t_end, sp::inRange(0.0, 1e4, "be in (0, 1e4] s", true));
+    a.visit("q0", q0);  // 6 finite entries: validate()
+    a.visit("qd", qd);
+    a.visit("gravity", gravity, sp::inRange(0.0, 100.0, "be in [0, 100) m/s^2", false, true));
+    a.visit("runs", runs);
+    a.visit("impulse", impulse);
+    a.visit("tcac", tcac);
+    a.visit("ac", ac);
+    a.visit("gain_sets", gain_sets);
+    a.visit("gain_set_overrides", gain_set_overrides);
+    a.visit("recovery_band", recovery_band);
+    a.visit("model_check", model_check);
+    a.visitEnum("fault", fault, [](StewartFault f) { return toString(f); },
+                [](const std::string& s) { return parseStewartFault(s); });
+    a.visitEnum("solver", solver, [](engine::ConstraintSolverType t) { return engine::toString(t); },
+                [](const std::string& s) { return engine::parseConstraintSolver(s); });
+    a.visit("solver_iterations", solver_iterations, sp::inRange(1, 10000, "be in [1, 10000]"));
+    a.visit("erp", erp, sp::inRange(0.0, 1.0, "be in [0, 1]"));
+    a.visit("max_applied_impulse", max_applied_impulse, sp::positive());
+    a.visitEnum("loop_projection", loop_projection, [](engine::LoopProjection p) { return engine::toString(p); },
+                [](const std::string& s) { return engine::parseLoopProjection(s); });
+    a.visit("loop_error_limit", loop_error_limit, sp::positive());
+    a.visit("divergence_limit", divergence_limit, sp::positive());
+    a.visit("condition_warning", condition_warning, sp::atLeast(1.0, "be >= 1 and finite"));
+    a.visit("enforce_leg_limits", enforce_leg_limits);
+    a.visit("leg_stroke_limits", leg_stroke_limits);
+    a.visit("csv_stride", csv_stride, sp::atLeast(1, "be >= 1"));
+    a.visit("camera", camera);
+  }
   /// Checks every number for range and finiteness (naming its key), the names, and the
   /// memory the runs would keep (estimatedMemoryBytes() <= kRunMemoryLimitBytes,
   /// scenarios/common/memory_limit.hpp). @throws ConfigError naming the field.

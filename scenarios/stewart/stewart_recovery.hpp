@@ -23,6 +23,7 @@
 //   - the run WITH the impulse stopped (the reference completed): status kStopped, the
 //     deviation is measured up to the stop, recovery_time is null (it did not recover).
 
+#include "control/model/serialize.hpp"
 #include "control/stewart_controllers.hpp"
 #include "scenarios/common/config.hpp"
 
@@ -50,6 +51,13 @@ struct RecoveryBand {
   /// @throws ConfigError naming "<key>.position_m" / "<key>.angle_rad" unless finite and > 0.
   void validate(const std::string& key = "recovery_band") const;
   [[nodiscard]] double forAxis(int axis) const { return axis < 3 ? position_m : angle_rad; }
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("position_m", position_m, control::spec::inRange(0.0, 1e300, "be finite and > 0 m", true));
+    a.visit("angle_rad", angle_rad, control::spec::inRange(0.0, 1e300, "be finite and > 0 rad", true));
+  }
 };
 
 struct ImpulseRecovery {
