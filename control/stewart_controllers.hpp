@@ -352,7 +352,9 @@ struct Theorem1Conditions {
 /// @throws std::invalid_argument if m_bar is not finite and > 0.
 Theorem1Conditions evaluateTheorem1Conditions(const TcacParams& params, double m_bar);
 
-// ---- JSON (nlohmann): to_json writes every field; from_json overrides only the keys
+// ---- JSON (nlohmann), the parameters' own adapter (kept for its tests; the scenarios read
+// and write these structs through serialize() above and scenarios/common/config_archive.hpp,
+// with the same keys and rules): to_json writes every field; from_json overrides only the keys
 // present (so {"alpha": 0.7} keeps the other Table 1 defaults), accepts a gain diagonal as
 // a number (s -> s I) or an array of 6 (Gamma: number or array of 3), rejects unknown keys,
 // and validates the result. Keys are the field names above. If "phi_lo" is given and

@@ -319,15 +319,8 @@ inline Arm2MemoryEstimate estimateArm2Memory(const Arm2DelayConfig& cfg) {
   return m;
 }
 
-namespace detail {
-inline void requirePositiveFinite(double v, const std::string& key, const std::string& unit = "") {
-  require(std::isfinite(v) && v > 0.0, key, "be positive and finite" + (unit.empty() ? "" : " " + unit), v);
-}
-inline void requireFinite(double v, const std::string& key) { require(std::isfinite(v), key, "be finite", v); }
-inline std::string indexed(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
-}  // namespace detail
-
-/// Checks every value, naming the key: ranges and finiteness of every number, the strings,
+/// Checks every value, naming the key: ranges and finiteness of every number (the Specs of
+/// serialize(), checkSpecs), the strings,
 /// the cases, the conditions of Theorem 4.1, and the memory the run would keep
 /// (kRunMemoryLimitBytes). @throws ConfigError.
 inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {

@@ -1,8 +1,11 @@
 #pragma once
 // Scenario configuration: every scenario keeps its defaults (the paper's numbers and the
-// documented choices) in one C++ struct with to_json/from_json. A user file or
-// command-line settings override them, key by key; a key that the defaults do not have,
-// or a value of another type, is an error that names the key.
+// documented choices) in one C++ struct whose fields are declared once in serialize()
+// (control/model/serialize.hpp; the archives: scenarios/common/config_archive.hpp). A
+// user file or command-line settings override them, key by key; a key that the defaults
+// do not have, or a value of another type, is an error that names the key. The Json
+// functions below (parsing with the limits, the generic merge) are what the archives
+// build on.
 //
 // Hostile input (docs/reliability.md, "Parsers"): a config file larger than
 // kMaxConfigFileBytes, arrays/objects nested deeper than kMaxConfigDepth (in a file, a
