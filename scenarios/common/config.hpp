@@ -1,8 +1,11 @@
 #pragma once
 // Scenario configuration: every scenario keeps its defaults (the paper's numbers and the
-// documented choices) in one C++ struct with to_json/from_json. A user file or
-// command-line settings override them, key by key; a key that the defaults do not have,
-// or a value of another type, is an error that names the key.
+// documented choices) in one C++ struct whose fields are declared once in serialize()
+// (control/model/serialize.hpp; the archives: scenarios/common/config_archive.hpp). A
+// user file or command-line settings override them, key by key; a key that the defaults
+// do not have, or a value of another type, is an error that names the key. The Json
+// functions below (parsing with the limits, the generic merge) are what the archives
+// build on.
 //
 // Hostile input (docs/reliability.md, "Parsers"): a config file larger than
 // kMaxConfigFileBytes, arrays/objects nested deeper than kMaxConfigDepth (in a file, a
@@ -61,6 +64,12 @@ Json mergeConfig(const Json& defaults, const Json& overrides, const std::string&
 /// Applies one "a.b.c=VALUE" setting (VALUE as parseSettingValue) to `config`, with the
 /// same checks as mergeConfig. @throws ConfigError naming the setting.
 void applySetting(Json& config, const std::string& assignment);
+
+/// The patch {"a": {"b": {"c": VALUE}}} of one "a.b.c=VALUE" setting (VALUE as
+/// parseSettingValue); `where` is set to its name in messages ("--set a.b.c").
+/// @throws ConfigError naming the setting (no '=', an empty key component, a key of more
+/// than kMaxConfigDepth components, a value as parseSettingValue refuses).
+Json settingPatch(const std::string& assignment, std::string& where);
 
 /// Defaults, then the file (if not empty), then the settings, in that order.
 Json resolveConfig(const Json& defaults, const std::filesystem::path& file, const std::vector<std::string>& settings);
