@@ -4,12 +4,12 @@
 // fills the table in docs/stewart.md (bench/bench_stewart_closure.cpp).
 
 #include "control/model/stewart_geometry.hpp"
-#include "control/parsers/stewart_geometry_file.hpp"
 #include "control/model/stewart_gravity.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
 #include "scenarios/stewart/stewart_config.hpp"
+#include "stewart_test_support.hpp"
 
 #include <Eigen/Geometry>
 
@@ -46,10 +46,6 @@ inline ChainSetting scenarioDefaultSetting() {
     case engine::LoopProjection::kPositionsAndVelocities: s.closure = Closure::kPositionsAndVelocities; break;
   }
   return s;
-}
-
-inline control::StewartGeometry stewartPreset(const std::string& name) {
-  return control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, name));
 }
 
 /// A world and a platform at (q, qdot), stepped with a chosen closure.

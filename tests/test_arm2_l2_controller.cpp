@@ -2,6 +2,7 @@
 // against hand-computed values, the delayed Hamiltonian structure (3.4) against the plant
 // (5.1), the dissipation identity behind (4.11), and the controller unit's bookkeeping.
 #include "control/arm2_l2_controller.hpp"
+#include "arm2_test_support.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -18,19 +19,7 @@
 namespace fbsim::control {
 namespace {
 
-Arm2Model handModel() {
-  Arm2Model m;
-  m.m1 = 2.0;
-  m.m2 = 1.0;
-  m.l1 = 1.0;
-  m.l2 = 0.8;
-  m.lc1 = 0.4;
-  m.lc2 = 0.3;
-  m.I1 = 0.1;
-  m.I2 = 0.05;
-  m.g = 10.0;
-  return m;
-}
+using fbsim::testing::arm2HandModel;
 
 Arm2L2Params handParams() {
   Arm2L2Params p;
@@ -53,7 +42,7 @@ constexpr double kHandTol = 1e-12;
 
 TEST(Arm2L2Controller, PreFeedbackTorqueByHand) {
   // q = [0, 0]: G0 = [21, 3], Phi = [18, 8] (see test_arm2_model).
-  const Eigen::Vector2d tau = computeArm2PreFeedbackTorque(handModel(), handParams(), Eigen::Vector2d(0.0, 0.0),
+  const Eigen::Vector2d tau = computeArm2PreFeedbackTorque(arm2HandModel(), handParams(), Eigen::Vector2d(0.0, 0.0),
                                                            Eigen::Vector2d(1.0, -1.0), Eigen::Vector2d(0.5, 2.0),
                                                            /*thetahat=*/0.2, /*thetahat(t-h)=*/0.6);
   // G0 + Phi*0.1 + Phi*0.3 - Lambda (q - q0) - K_D q'(t-h) - K_D1 q'
@@ -64,13 +53,13 @@ TEST(Arm2L2Controller, PreFeedbackTorqueByHand) {
 
 TEST(Arm2L2Controller, AdaptationRateByHand) {
   // -1/(2*4) [Phi.q' + Phi.q'(t-h)] = -0.125 [(18 - 8) + (9 + 16)] = -4.375
-  EXPECT_NEAR(computeArm2ThetaHatRate(handModel(), handParams(), Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, -1.0),
+  EXPECT_NEAR(computeArm2ThetaHatRate(arm2HandModel(), handParams(), Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, -1.0),
                                       Eigen::Vector2d(0.5, 2.0)),
               -4.375, kHandTol);
 }
 
 TEST(Arm2L2Controller, HamiltonianAndGradientByHand) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   const Arm2L2Params params = handParams();
   // q = [0, 0], q' = [1, -1], theta = 0.5: K = 0.96 (test_arm2_model), P_g = 1/2 (10*1 + 5*0.25),
   // Gamma0/2 (0.2 - 0.5)^2 = 0.18.
@@ -90,7 +79,7 @@ TEST(Arm2L2Controller, HamiltonianAndGradientByHand) {
 TEST(Arm2L2Controller, HamiltonianGradientMatchesFiniteDifferencesAtConstantMomentum) {
   // Independent path for dH/dq: H(q, p, thetahat) with p held fixed, central differences
   // (step 1e-6: truncation ~ 1e-12, rounding ~ 1e-16 * H / step ~ 1e-9 for H ~ 10).
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   const Arm2L2Params params = handParams();
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-2.0, 2.0);
@@ -127,7 +116,7 @@ TEST(Arm2L2Controller, L2InputByHandForDiagonalQ) {
   Vector5d x;
   x << -10.0, -2.5, 1.0, -1.0, -1.2;
   const Matrix5d Q_inv = params.Q.inverse();
-  const Eigen::Vector2d u = computeArm2L2Input(handModel(), params, Q_inv, Eigen::Vector2d(0.0, 0.0), x);
+  const Eigen::Vector2d u = computeArm2L2Input(arm2HandModel(), params, Q_inv, Eigen::Vector2d(0.0, 0.0), x);
   EXPECT_NEAR(u(0), -0.5 * (2.0 + 2.0 + 0.9375 - 2.7 + 1.0), kHandTol);
   EXPECT_NEAR(u(1), -0.5 * (-0.5 - 2.0 + 5.0 / 12.0 - 2.4 - 4.0), kHandTol);
   // The penalty output (4.1): z = h q'.
@@ -177,7 +166,7 @@ TEST(Arm2L2Controller, L2InputMatchesLiteralFormulaForGeneralQ) {
   // (4.7) assembled literally: Moore-Penrose inverse of gc from a complete orthogonal
   // decomposition, (5.8) typed in, full 5x5 products. Tolerance: products of O(10) entries
   // with a Q of condition number <= ~20: 1e-11 absolute.
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   Arm2L2Params params = handParams();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-2.0, 2.0);
@@ -207,7 +196,7 @@ TEST(Arm2L2Controller, L2InputMatchesLiteralFormulaForGeneralQ) {
 }
 
 TEST(Arm2L2Controller, StructureMatricesAreSkewAndDissipative) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   const Arm2L2Params params = handParams();
   const Eigen::Vector2d q(0.3, -1.1);
   const Matrix5d JR = computeArm2JMinusR(model, params, q);
@@ -263,7 +252,7 @@ TEST(Arm2L2Controller, PreFeedbackTurnsThePlantIntoTheDelayedHamiltonianSystem) 
   // (K_c == 0). Both sides are evaluated independently: the left from the plant's
   // accelerations, the right from the structure matrices and dH/dX at the TRUE payload.
   // Tolerance 1e-10 relative: one 2x2 solve with cond(M) < 100 on O(100) torques.
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   const Arm2L2Params params = handParams();
   std::mt19937_64 rng(31);
   for (int i = 0; i < 200; ++i) {
@@ -287,7 +276,7 @@ TEST(Arm2L2Controller, DissipationIdentityAndWhereTheoremFourOneNeedsMore) {
   // The paper's proof takes gc gc^+ = I, i.e. drops the first bracket. Check the identity
   // with V' from the plant's accelerations (independent of u's formula), then show a
   // state where D > 0, so (4.11) cannot hold pointwise; the scenario measures it integrated.
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   Arm2L2Params params = handParams();
   std::mt19937_64 rng(43);
   for (int i = 0; i < 200; ++i) {
@@ -331,7 +320,7 @@ TEST(Arm2L2Controller, DissipationIdentityAndWhereTheoremFourOneNeedsMore) {
 }
 
 TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   Arm2L2Params params = handParams();  // dt = 0.01, h = 0.02: two whole steps
   params.qd_initial = Eigen::Vector2d(0.25, -0.5);
   params.thetahat_initial = 0.3;
@@ -381,7 +370,7 @@ TEST(Arm2L2Controller, AdaptationIntegratesTheLawAlongAKnownTrajectory) {
   // and the delayed half, -1/(2 Gamma0) int_h^T Phi(q(s))' q'(s - h) ds (q' = 0 before 0),
   // by composite Simpson on 20000 panels (error ~ 1e-14). Explicit Euler is first order:
   // the error must halve with dt (ratio in [1.8, 2.2]) and be below 2 dt * max|thetahat''| T.
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   Arm2L2Params params = handParams();
   params.delay = 0.3;
   params.thetahat_initial = 0.1;
@@ -425,7 +414,7 @@ TEST(Arm2L2Controller, AdaptationIntegratesTheLawAlongAKnownTrajectory) {
 }
 
 TEST(Arm2L2Controller, ValidationNamesTheProblem) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   auto expectThrow = [&](Arm2L2Params p, const std::string& needle) {
     try {
       Arm2L2Controller c(model, p);

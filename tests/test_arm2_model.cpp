@@ -2,6 +2,7 @@
 // and independent paths (kinetic energy from the centres of mass, potential energy from
 // heights, Christoffel symbols, finite differences).
 #include "control/model/arm2_model.hpp"
+#include "arm2_test_support.hpp"
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
@@ -14,20 +15,7 @@
 namespace fbsim::control {
 namespace {
 
-// Distinct values for every parameter so that an lc1/lc2 or l1/l2 mix-up changes the result.
-Arm2Model handModel() {
-  Arm2Model m;
-  m.m1 = 2.0;
-  m.m2 = 1.0;
-  m.l1 = 1.0;
-  m.l2 = 0.8;
-  m.lc1 = 0.4;
-  m.lc2 = 0.3;
-  m.I1 = 0.1;
-  m.I2 = 0.05;
-  m.g = 10.0;
-  return m;
-}
+using fbsim::testing::arm2HandModel;
 constexpr double kPayload = 0.5;
 
 // Hand values are exact decimals computed on paper; the comparison only has to absorb
@@ -35,7 +23,7 @@ constexpr double kPayload = 0.5;
 constexpr double kHandTol = 1e-12;
 
 TEST(Arm2Model, LumpedConstantsByHand) {
-  const Arm2Lumped c = computeArm2Lumped(handModel(), kPayload);
+  const Arm2Lumped c = computeArm2Lumped(arm2HandModel(), kPayload);
   EXPECT_NEAR(c.m1bar, 1.92, kHandTol);  // 2*0.16 + 1 + 0.1 + 0.5
   EXPECT_NEAR(c.m2bar, 0.46, kHandTol);  // 0.09 + 0.05 + 0.5*0.64
   EXPECT_NEAR(c.m3bar, 0.70, kHandTol);  // 0.3 + 0.5*0.8
@@ -44,7 +32,7 @@ TEST(Arm2Model, LumpedConstantsByHand) {
 }
 
 TEST(Arm2Model, MassGravityCoriolisByHand) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   // Horizontal, stretched: cos q2 = 1.
   const Eigen::Matrix2d M0 = computeArm2MassMatrix(model, kPayload, Eigen::Vector2d(0.0, 0.0));
   EXPECT_NEAR(M0(0, 0), 3.78, kHandTol);
@@ -109,7 +97,7 @@ class Arm2ModelRandom : public ::testing::Test {
   std::uniform_real_distribution<double> angle{-std::numbers::pi, std::numbers::pi};
   std::uniform_real_distribution<double> rate{-3.0, 3.0};
   std::uniform_real_distribution<double> mass{0.0, 2.0};
-  Arm2Model model = handModel();
+  Arm2Model model = arm2HandModel();
 };
 
 TEST_F(Arm2ModelRandom, MassMatrixMatchesCentreOfMassJacobians) {
@@ -190,14 +178,14 @@ TEST_F(Arm2ModelRandom, TipJacobianMatchesFiniteDifferences) {
 }
 
 TEST(Arm2Model, KineticEnergyIsQuadraticForm) {
-  const Arm2Model model = handModel();
+  const Arm2Model model = arm2HandModel();
   // q2 = 0: M = [[3.78, 1.16], [1.16, 0.46]]; q' = [1, -1]: q'Mq' = 3.78 - 2.32 + 0.46 = 1.92.
   EXPECT_NEAR(computeArm2KineticEnergy(model, kPayload, Eigen::Vector2d(0.3, 0.0), Eigen::Vector2d(1.0, -1.0)), 0.96,
               kHandTol);
 }
 
 TEST(Arm2Model, ValidationNamesTheParameter) {
-  Arm2Model m = handModel();
+  Arm2Model m = arm2HandModel();
   EXPECT_NO_THROW(validateArm2Model(m));
   m.lc2 = 0.9;  // beyond l2 = 0.8
   try {
@@ -206,10 +194,10 @@ TEST(Arm2Model, ValidationNamesTheParameter) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("lc2"), std::string::npos);
   }
-  m = handModel();
+  m = arm2HandModel();
   m.I1 = 0.0;
   EXPECT_THROW(validateArm2Model(m), std::invalid_argument);
-  m = handModel();
+  m = arm2HandModel();
   m.g = std::nan("");
   EXPECT_THROW(validateArm2Model(m), std::invalid_argument);
   EXPECT_THROW(validateArm2Model(Arm2Model{}), std::invalid_argument);  // no defaults: must be set

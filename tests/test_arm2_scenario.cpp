@@ -26,6 +26,7 @@
 namespace fbsim::scenario::arm2 {
 namespace {
 
+using fbsim::testing::readFile;
 using fbsim::testing::TempDir;
 
 struct Runs {
@@ -123,11 +124,6 @@ TEST(Arm2Scenario, SharpDissipationFailsThroughTheUnreachedBlockOfQ) {
   EXPECT_GT(sharpResidualBeforeDisturbance(big), 10.0 * base);
 }
 
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(Arm2Scenario, TwoRunsWriteIdenticalBytes) {
   Arm2DelayConfig cfg;
   cfg.t_end = 1.2;
@@ -210,12 +206,7 @@ TEST(Arm2Scenario, BadConfigValuesNameTheKey) {
 // ---- numeric inputs, memory, the URDF, determinism (docs/reliability.md) -------------------
 
 std::string refusal(const Arm2DelayConfig& cfg) {
-  try {
-    validateArm2DelayConfig(cfg);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return fbsim::testing::thrownMessage<ConfigError>([&] { validateArm2DelayConfig(cfg); }, "(accepted)");
 }
 
 TEST(Arm2Scenario, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
@@ -339,13 +330,8 @@ TEST(Arm2Scenario, FarDisturbanceAndWindowTimesDoNotOverflow) {
 // The arm2 URDF with one change, written to a file the scenario is given (plant.urdf).
 std::filesystem::path writeArm2Variant(const std::filesystem::path& dir, const std::string& name,
                                        const std::string& from, const std::string& to) {
-  std::string xml = readFile(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm2" / "arm2.urdf");
-  const auto pos = xml.find(from);
-  if (pos == std::string::npos) throw std::runtime_error("arm2.urdf has no '" + from + "'");
-  xml.replace(pos, from.size(), to);
-  const std::filesystem::path path = dir / (name + ".urdf");
-  std::ofstream(path) << xml;
-  return path;
+  return fbsim::testing::writeVariant(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm2" / "arm2.urdf", dir, name, from,
+                                      to);
 }
 
 TEST(Arm2Scenario, RefusesAUrdfThatIsNotTheTwoRevoluteJointArm) {

@@ -174,12 +174,7 @@ TEST(Arm3ScenarioRun, DeterministicAndDivergenceIsReported) {
 // ---- numeric inputs, memory, the URDF, determinism (docs/reliability.md) -------------------
 
 std::string refusal(const Arm3CoupledConfig& c) {
-  try {
-    c.validate();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return fbsim::testing::thrownMessage<ConfigError>([&] { c.validate(); }, "(accepted)");
 }
 
 TEST(Arm3ScenarioConfig, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
@@ -286,14 +281,8 @@ TEST(Arm3ScenarioConfig, MemoryOfTheRunIsEstimatedAndBounded) {
 // The arm3 URDF with one change, written where simulation.urdf (absolute) points.
 std::filesystem::path writeArm3Variant(const std::filesystem::path& dir, const std::string& name,
                                        const std::string& from, const std::string& to) {
-  std::ifstream in(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm3" / "arm3.urdf");
-  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto pos = xml.find(from);
-  if (pos == std::string::npos) throw std::runtime_error("arm3.urdf has no '" + from + "'");
-  xml.replace(pos, from.size(), to);
-  const std::filesystem::path path = dir / (name + ".urdf");
-  std::ofstream(path) << xml;
-  return path;
+  return fbsim::testing::writeVariant(std::filesystem::path(FBSIM_ASSETS_DIR) / "arm3" / "arm3.urdf", dir, name, from,
+                                      to);
 }
 
 TEST(Arm3ScenarioRun, RefusesAUrdfThatIsNotThreeRevoluteJointsAboutVerticalAxes) {
@@ -356,9 +345,8 @@ TEST(Arm3ScenarioRun, WholeScenarioWritesIdenticalBytes) {
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir.path() / "a")) {
     if (!entry.is_regular_file()) continue;
     const auto rel = std::filesystem::relative(entry.path(), dir.path() / "a");
-    std::ifstream fa(entry.path(), std::ios::binary), fb(dir.path() / "b" / rel, std::ios::binary);
-    const std::string a((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
-    const std::string b((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+    const std::string a = fbsim::testing::readFile(entry.path());
+    const std::string b = fbsim::testing::readFile(dir.path() / "b" / rel);
     EXPECT_FALSE(a.empty()) << rel;
     EXPECT_EQ(a, b) << rel;
     ++compared;

@@ -21,11 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using fbsim::testing::TempDir;
-
-void writeFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using fbsim::testing::writeFile;
 
 // Defaults with every kind of value, nested twice.
 Json defaults() {
@@ -50,8 +46,6 @@ std::string mergeError(const Json& overrides, const std::string& where = "user.j
   ADD_FAILURE() << "expected ConfigError for " << overrides.dump();
   return {};
 }
-
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 TEST(MergeConfig, EmptyOverridesKeepDefaults) {
   EXPECT_EQ(mergeConfig(defaults(), Json::object(), "x"), defaults());

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -24,15 +26,8 @@
 namespace fbsim::engine {
 namespace {
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("fbsim_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
+using fbsim::testing::readFile;
+using fbsim::testing::TempDir;
 
 // Replaces PATH for the scope of a test.
 struct ScopedPath {
@@ -48,13 +43,6 @@ struct ScopedPath {
 void writeScript(const std::filesystem::path& path, const std::string& body) {
   std::ofstream(path) << "#!/bin/sh\n" << body;
   std::filesystem::permissions(path, std::filesystem::perms::owner_all);
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 RenderOptions smallOptions(const std::filesystem::path& dir) {
@@ -75,10 +63,10 @@ int countFrames(const std::filesystem::path& dir) {
 }
 
 TEST(FrameRecorder, WritesOneNumberedFramePerPeriodOfSimulatedTime) {
-  TempDir dir("recorder_frames");
-  std::ofstream(dir.path / "frame_000050.png") << "stale frame of an earlier, longer run";
-  FrameRecorder recorder(smallOptions(dir.path));
-  EXPECT_FALSE(std::filesystem::exists(dir.path / "frame_000050.png"));
+  const TempDir dir;
+  std::ofstream(dir.path() / "frame_000050.png") << "stale frame of an earlier, longer run";
+  FrameRecorder recorder(smallOptions(dir.path()));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "frame_000050.png"));
 
   Geometry box;
   box.shape = Box{{0.5, 0.5, 0.5}};
@@ -88,27 +76,27 @@ TEST(FrameRecorder, WritesOneNumberedFramePerPeriodOfSimulatedTime) {
   // 10 fps over [0, 1] s: frames at 0, 0.1, ..., 1.0 (11, by hand), numbered 0..10.
   EXPECT_EQ(captured, 11);
   EXPECT_EQ(recorder.framesWritten(), 11);
-  EXPECT_EQ(countFrames(dir.path), 11);
-  EXPECT_TRUE(std::filesystem::exists(dir.path / "frame_000010.png"));
-  EXPECT_FALSE(std::filesystem::exists(dir.path / "frame_000011.png"));
+  EXPECT_EQ(countFrames(dir.path()), 11);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "frame_000010.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "frame_000011.png"));
   EXPECT_EQ(recorder.renderStats().frames, 11);
   EXPECT_EQ(recorder.camera().width, 64);  // --size overrides the camera's 640x480
   EXPECT_FALSE(recorder.finish().has_value());  // no video asked for
 }
 
 TEST(FrameRecorder, RepeatsTheImageWhenAStepSpansSeveralFrames) {
-  TempDir dir("recorder_repeat");
-  FrameRecorder recorder(smallOptions(dir.path));
+  const TempDir dir;
+  FrameRecorder recorder(smallOptions(dir.path()));
   EXPECT_TRUE(recorder.maybeCapture(0.0, {}));
   EXPECT_TRUE(recorder.maybeCapture(0.35, {}));  // frames 1, 2, 3 are due: one render, three files
   EXPECT_EQ(recorder.framesWritten(), 4);
   EXPECT_EQ(recorder.renderStats().frames, 2);
-  EXPECT_EQ(readFile(dir.path / "frame_000001.png"), readFile(dir.path / "frame_000003.png"));
+  EXPECT_EQ(readFile(dir.path() / "frame_000001.png"), readFile(dir.path() / "frame_000003.png"));
 }
 
 TEST(FrameRecorder, AutoCameraFramesTheFirstScene) {
-  TempDir dir("recorder_auto");
-  RenderOptions o = smallOptions(dir.path);
+  const TempDir dir;
+  RenderOptions o = smallOptions(dir.path());
   o.auto_camera = true;
   FrameRecorder recorder(o);
   Geometry box;
@@ -120,24 +108,24 @@ TEST(FrameRecorder, AutoCameraFramesTheFirstScene) {
 }
 
 TEST(FrameRecorder, RejectsBadOptions) {
-  TempDir dir("recorder_bad");
-  RenderOptions o = smallOptions(dir.path);
+  const TempDir dir;
+  RenderOptions o = smallOptions(dir.path());
   o.frames_dir.clear();
   EXPECT_THROW(FrameRecorder{o}, std::invalid_argument);
-  o = smallOptions(dir.path);
+  o = smallOptions(dir.path());
   o.fps = 0.0;
   EXPECT_THROW(FrameRecorder{o}, std::invalid_argument);
-  o = smallOptions(dir.path);
+  o = smallOptions(dir.path());
   o.size = ImageSize{65, 48};
-  o.video_path = dir.path / "v.mp4";  // yuv420p needs even sizes
+  o.video_path = dir.path() / "v.mp4";  // yuv420p needs even sizes
   EXPECT_THROW(validateRenderOptions(o), std::invalid_argument);
 }
 
 TEST(Video, MissingFfmpegIsAClearErrorBeforeTheRun) {
-  TempDir dir("video_missing");
-  ScopedPath path(dir.path.string());  // a PATH without ffmpeg
-  RenderOptions o = smallOptions(dir.path / "frames");
-  o.video_path = dir.path / "out.mp4";
+  const TempDir dir;
+  ScopedPath path(dir.path().string());  // a PATH without ffmpeg
+  RenderOptions o = smallOptions(dir.path() / "frames");
+  o.video_path = dir.path() / "out.mp4";
   try {
     FrameRecorder recorder(o);
     FAIL() << "no exception";
@@ -146,7 +134,7 @@ TEST(Video, MissingFfmpegIsAClearErrorBeforeTheRun) {
     EXPECT_NE(std::string(e.what()).find("not on PATH"), std::string::npos) << e.what();
   }
   try {
-    assembleVideo(dir.path, 30.0, dir.path / "out.mp4");
+    assembleVideo(dir.path(), 30.0, dir.path() / "out.mp4");
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("ffmpeg is not on PATH"), std::string::npos) << e.what();
@@ -154,34 +142,34 @@ TEST(Video, MissingFfmpegIsAClearErrorBeforeTheRun) {
 }
 
 TEST(Video, RunsFfmpegWithTheDocumentedCommandLine) {
-  TempDir dir("video_fake");
-  const std::filesystem::path bin = dir.path / "bin";
+  const TempDir dir;
+  const std::filesystem::path bin = dir.path() / "bin";
   std::filesystem::create_directories(bin);
   // Stand-in: records its arguments one per line, then creates the output (last argument).
-  writeScript(bin / "ffmpeg", "for a in \"$@\"; do echo \"$a\"; done > \"" + (dir.path / "args.txt").string() +
+  writeScript(bin / "ffmpeg", "for a in \"$@\"; do echo \"$a\"; done > \"" + (dir.path() / "args.txt").string() +
                                   "\"\nfor a in \"$@\"; do last=\"$a\"; done\necho video > \"$last\"\n");
   ScopedPath path(bin.string() + ":/usr/bin:/bin");
-  RenderOptions o = smallOptions(dir.path / "frames");
+  RenderOptions o = smallOptions(dir.path() / "frames");
   o.fps = 25.0;
-  o.video_path = dir.path / "videos" / "run.mp4";
+  o.video_path = dir.path() / "videos" / "run.mp4";
   FrameRecorder recorder(o);
   (void)recorder.maybeCapture(0.0, {});
   (void)recorder.maybeCapture(0.04, {});
   const auto video = recorder.finish();
   ASSERT_TRUE(video.has_value());
   EXPECT_TRUE(std::filesystem::exists(*video));
-  const std::string expected = "-y\n-framerate\n25\n-i\n" + (dir.path / "frames" / "frame_%06d.png").string() +
-                               "\n-pix_fmt\nyuv420p\n" + (dir.path / "videos" / "run.mp4").string() + "\n";
-  EXPECT_EQ(readFile(dir.path / "args.txt"), expected);
+  const std::string expected = "-y\n-framerate\n25\n-i\n" + (dir.path() / "frames" / "frame_%06d.png").string() +
+                               "\n-pix_fmt\nyuv420p\n" + (dir.path() / "videos" / "run.mp4").string() + "\n";
+  EXPECT_EQ(readFile(dir.path() / "args.txt"), expected);
   EXPECT_FALSE(recorder.finish().has_value());  // once only
 }
 
 TEST(Video, FailingFfmpegReportsStatusAndLog) {
-  TempDir dir("video_fail");
-  writeScript(dir.path / "ffmpeg", "echo 'frame_%06d.png: No such file or directory' >&2\nexit 3\n");
-  ScopedPath path(dir.path.string() + ":/usr/bin:/bin");
+  const TempDir dir;
+  writeScript(dir.path() / "ffmpeg", "echo 'frame_%06d.png: No such file or directory' >&2\nexit 3\n");
+  ScopedPath path(dir.path().string() + ":/usr/bin:/bin");
   try {
-    assembleVideo(dir.path, 29.97, dir.path / "out.mp4");
+    assembleVideo(dir.path(), 29.97, dir.path() / "out.mp4");
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     const std::string msg = e.what();
@@ -221,11 +209,11 @@ TEST(Video, RealFfmpegEncodesFramesThatDecodeBack) {
   const auto ffprobe = findExecutable("ffprobe");
   ASSERT_TRUE(ffmpeg.has_value() && ffprobe.has_value())
       << "ffmpeg / ffprobe not on PATH: scripts/setup.sh installs them (scripts/packages.txt lists ffmpeg)";
-  TempDir dir("video_real");
-  RenderOptions o = smallOptions(dir.path / "frames");
+  const TempDir dir;
+  RenderOptions o = smallOptions(dir.path() / "frames");
   o.fps = 10.0;
   o.size = ImageSize{64, 48};
-  o.video_path = dir.path / "videos" / "run.mp4";
+  o.video_path = dir.path() / "videos" / "run.mp4";
   FrameRecorder recorder(o);
   Geometry box;
   box.shape = Box{{0.5, 0.5, 0.5}};

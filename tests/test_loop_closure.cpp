@@ -12,6 +12,7 @@
 #include "engine/multibody_kinematics.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
+#include "stewart_test_support.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
@@ -24,17 +25,8 @@ namespace fbsim::engine {
 namespace {
 
 using control::StewartVector6;
-
-control::StewartGeometry preset(const std::string& name) {
-  return control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, name));
-}
-
-StewartVector6 randomPose(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-0.3, 0.3);
-  StewartVector6 q;
-  for (int k = 0; k < 6; ++k) q(k) = u(rng);
-  return q;
-}
+using fbsim::testing::randomPose;
+using fbsim::testing::stewartPreset;
 
 // Random velocities of every body that do NOT respect the loops (legs and platform
 // independently), so the velocity projection has something to do.
@@ -81,7 +73,7 @@ Eigen::MatrixXd systemMassMatrix(StewartModel& model, const control::StewartGeom
 }
 
 TEST(LoopClosure, StacksPlatformAndLegs) {
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   EXPECT_EQ(model.loops().numVelocities(), 6 + 6 * 3);
@@ -93,7 +85,7 @@ TEST(LoopClosure, StacksPlatformAndLegs) {
 // Central differences of smooth pivot positions are O(h^2): 1e-6 of |J v| at h = 1e-5.
 TEST(LoopClosure, JacobianMatchesFiniteDifferences) {
   std::mt19937 rng(11);
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   for (int trial = 0; trial < 20; ++trial) {
@@ -130,7 +122,7 @@ TEST(LoopClosure, PositionProjectionClosesLoopsToRounding) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> u(-1e-4, 1e-4);
   for (const std::string name : {"mathworks", "lebret36"}) {
-    const auto g = preset(name);
+    const auto g = stewartPreset(name);
     World world(WorldConfig{});
     StewartModel model(g, world);
     for (int trial = 0; trial < 20; ++trial) {
@@ -154,7 +146,7 @@ TEST(LoopClosure, PositionProjectionClosesLoopsToRounding) {
 // (systemMassMatrix), so a projection in another metric (identity, legs only) fails here.
 TEST(LoopClosure, VelocityProjectionIsTheMassMetricImpulse) {
   std::mt19937 rng(13);
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   for (int trial = 0; trial < 20; ++trial) {
@@ -182,7 +174,7 @@ TEST(LoopClosure, VelocityProjectionIsTheMassMetricImpulse) {
 // A chain whose loops are open by more than the correctable distance is refused, not
 // snapped together.
 TEST(LoopClosure, RefusesAChainThatCameApart) {
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   MultiBody& leg = model.leg(2);
@@ -193,7 +185,7 @@ TEST(LoopClosure, RefusesAChainThatCameApart) {
 
 // The same spherical joint given twice makes J M^-1 J^T singular: refused with a clear error.
 TEST(LoopClosure, RefusesRedundantConstraints) {
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   auto cs = model.loops().constraints();

@@ -29,9 +29,6 @@ const std::filesystem::path kMeshes = std::filesystem::path(FBSIM_ASSETS_DIR) / 
 // a few float ulps at these magnitudes.
 constexpr double kFloatTol = 1e-6;
 
-#define EXPECT_CONTAINS_MSG(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
-
 std::string messageOf(const std::filesystem::path& path) {
   try {
     (void)loadMesh(path);
@@ -218,8 +215,8 @@ TEST(MeshLoaderLimits, FileLargerThanTheLimitIsRefusedBeforeAssimpReadsIt) {
   std::filesystem::resize_file(path, 84 + 50ULL * 4000000);  // sparse: the records read as zeros
   const auto start = std::chrono::steady_clock::now();
   const std::string msg = messageOf(path);
-  EXPECT_CONTAINS_MSG(msg, path.string());
-  EXPECT_CONTAINS_MSG(msg, "200000084 bytes, more than the limit of 67108864 bytes");
+  EXPECT_CONTAINS(msg, path.string());
+  EXPECT_CONTAINS(msg, "200000084 bytes, more than the limit of 67108864 bytes");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
@@ -238,8 +235,8 @@ TEST(MeshLoaderLimits, TooManyTrianglesAfterTriangulationIsRefusedBeforePostProc
     for (int f = 0; f < 4000; ++f) out << face << '\n';
   }
   const std::string msg = messageOf(path);
-  EXPECT_CONTAINS_MSG(msg, path.string());
-  EXPECT_CONTAINS_MSG(msg, "has 1016000 triangles after import, more than the limit of 1000000");
+  EXPECT_CONTAINS(msg, path.string());
+  EXPECT_CONTAINS(msg, "has 1016000 triangles after import, more than the limit of 1000000");
 }
 
 TEST(MeshLoaderLimits, PolygonWithTooManyCornersIsRefused) {
@@ -254,8 +251,8 @@ TEST(MeshLoaderLimits, PolygonWithTooManyCornersIsRefused) {
     out << '\n';
   }
   const std::string msg = messageOf(path);
-  EXPECT_CONTAINS_MSG(msg, path.string());
-  EXPECT_CONTAINS_MSG(msg, "face 0 of mesh 0 has 300 corners, more than the limit of 256");
+  EXPECT_CONTAINS(msg, path.string());
+  EXPECT_CONTAINS(msg, "face 0 of mesh 0 has 300 corners, more than the limit of 256");
 }
 
 TEST(MeshLoaderLimits, HundredThousandCoincidentTrianglesLoadQuickly) {
@@ -290,8 +287,8 @@ TEST(MeshLoaderLimits, DeeplyNestedDaeIsRefused) {
     out << "</visual_scene></library_visual_scenes></COLLADA>";
   }
   const std::string msg = messageOf(path);
-  EXPECT_CONTAINS_MSG(msg, path.string());
-  EXPECT_CONTAINS_MSG(msg, "nested deeper than 256 levels");
+  EXPECT_CONTAINS(msg, path.string());
+  EXPECT_CONTAINS(msg, "nested deeper than 256 levels");
 }
 
 TEST(MeshLoaderNormals, SmoothAcrossShallowEdgesCreasedAcrossSharpOnes) {

@@ -25,19 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using fbsim::testing::readFile;
 using fbsim::testing::TempDir;
-
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using fbsim::testing::writeFile;
 
 fs::path withSuffix(fs::path p, const char* suffix) {
   p += suffix;
@@ -85,8 +75,6 @@ std::string refusal(F make) {
   ADD_FAILURE() << "not refused";
   return "";
 }
-
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << (text)
 
 // ---------------------------------------------------------------------------------------
 // StagedDirectory: staging, commit, failure

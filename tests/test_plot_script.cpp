@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -17,15 +19,7 @@
 
 namespace {
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("fbsim_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
+using fbsim::testing::TempDir;
 
 struct Result {
   int status = -1;
@@ -62,23 +56,23 @@ void writeCase(const std::filesystem::path& dir, double rate) {
 }
 
 TEST(PlotScript, DrawsFiguresWhoseColumnsExistAndSkipsTheOthers) {
-  TempDir out("plot_script");
-  writeCase(out.path / "tcac", 3.0);
-  writeCase(out.path / "ac", 1.0);
-  const Result r = runPlot("stewart '" + out.path.string() + "'");
+  const TempDir out;
+  writeCase(out.path() / "tcac", 3.0);
+  writeCase(out.path() / "ac", 1.0);
+  const Result r = runPlot("stewart '" + out.path().string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_TRUE(isPng(out.path / "figures" / "position.png")) << r.output;
+  EXPECT_TRUE(isPng(out.path() / "figures" / "position.png")) << r.output;
   // No leg-length columns in this CSV: that figure is skipped with a warning.
-  EXPECT_FALSE(std::filesystem::exists(out.path / "figures" / "leg_lengths.png"));
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "figures" / "leg_lengths.png"));
   EXPECT_NE(r.output.find("figure 'leg_lengths' skipped"), std::string::npos) << r.output;
 }
 
 TEST(PlotScript, FailsClearlyOnUnknownScenarioOrMissingData) {
-  TempDir out("plot_script_bad");
-  const Result unknown = runPlot("no_such_scenario '" + out.path.string() + "'");
+  const TempDir out;
+  const Result unknown = runPlot("no_such_scenario '" + out.path().string() + "'");
   EXPECT_NE(unknown.status, 0);
   EXPECT_NE(unknown.output.find("unknown scenario"), std::string::npos) << unknown.output;
-  const Result empty = runPlot("stewart '" + out.path.string() + "'");
+  const Result empty = runPlot("stewart '" + out.path().string() + "'");
   EXPECT_NE(empty.status, 0);
   EXPECT_NE(empty.output.find("no <case>/data.csv"), std::string::npos) << empty.output;
 }

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -16,15 +18,7 @@
 namespace fbsim::engine {
 namespace {
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("fbsim_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
+using fbsim::testing::TempDir;
 
 // Reads an 8-bit RGB image with libpng's png_image API.
 Image readPngWithLibpng(const std::filesystem::path& path) {
@@ -57,9 +51,9 @@ Image makePattern(int width, int height) {
 }
 
 TEST(PngWriter, WrittenPixelsReadBackIdentically) {
-  TempDir dir("png_roundtrip");
+  const TempDir dir;
   const Image image = makePattern(37, 23);  // odd sizes: no row padding assumption
-  const std::filesystem::path file = dir.path / "pattern.png";
+  const std::filesystem::path file = dir.path() / "pattern.png";
   writePng(file, image);
   const Image back = readPngWithLibpng(file);
   ASSERT_EQ(back.width, 37);
@@ -80,17 +74,17 @@ TEST(PngWriter, UnwritablePathThrowsNamingIt) {
 TEST(PngWriter, ImageWithWrongBufferSizeIsRejected) {
   Image image = makePattern(4, 4);
   image.rgb.pop_back();
-  TempDir dir("png_bad_image");
-  EXPECT_THROW(writePng(dir.path / "x.png", image), std::invalid_argument);
+  const TempDir dir;
+  EXPECT_THROW(writePng(dir.path() / "x.png", image), std::invalid_argument);
   EXPECT_THROW(Image(0, 3), std::invalid_argument);
 }
 
 TEST(PngFrameSink, NamesFramesWithSixDigitsAndCreatesTheDirectory) {
-  TempDir dir("png_sink");
-  PngFrameSink sink(dir.path / "a" / "b");
-  EXPECT_TRUE(std::filesystem::is_directory(dir.path / "a" / "b"));
+  const TempDir dir;
+  PngFrameSink sink(dir.path() / "a" / "b");
+  EXPECT_TRUE(std::filesystem::is_directory(dir.path() / "a" / "b"));
   const auto path = sink.write(12, makePattern(8, 6));
-  EXPECT_EQ(path, dir.path / "a" / "b" / "frame_000012.png");
+  EXPECT_EQ(path, dir.path() / "a" / "b" / "frame_000012.png");
   EXPECT_TRUE(std::filesystem::exists(path));
   EXPECT_EQ(PngFrameSink::framePath("d", 0), std::filesystem::path("d") / "frame_000000.png");
   EXPECT_EQ(PngFrameSink::framePath("d", 999999), std::filesystem::path("d") / "frame_999999.png");
@@ -99,22 +93,22 @@ TEST(PngFrameSink, NamesFramesWithSixDigitsAndCreatesTheDirectory) {
 }
 
 TEST(PngFrameSink, RemovesOnlyStaleFramesOfItsPattern) {
-  TempDir dir("png_stale");
-  PngFrameSink sink(dir.path);
+  const TempDir dir;
+  PngFrameSink sink(dir.path());
   sink.write(0, makePattern(2, 2));
   sink.write(7, makePattern(2, 2));
-  for (const char* keep : {"frame_1.png", "notes.txt", "frame_0000001.png"}) std::ofstream(dir.path / keep) << "x";
+  for (const char* keep : {"frame_1.png", "notes.txt", "frame_0000001.png"}) std::ofstream(dir.path() / keep) << "x";
   EXPECT_EQ(sink.removeStaleFrames(), 2);
-  EXPECT_FALSE(std::filesystem::exists(dir.path / "frame_000000.png"));
-  EXPECT_TRUE(std::filesystem::exists(dir.path / "frame_1.png"));
-  EXPECT_TRUE(std::filesystem::exists(dir.path / "notes.txt"));
-  EXPECT_TRUE(std::filesystem::exists(dir.path / "frame_0000001.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "frame_000000.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "frame_1.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "notes.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "frame_0000001.png"));
 }
 
 TEST(PngFrameSink, RefusesAFileWhereTheDirectoryShouldBe) {
-  TempDir dir("png_notdir");
-  std::ofstream(dir.path / "file") << "x";
-  EXPECT_THROW(PngFrameSink(dir.path / "file"), std::runtime_error);
+  const TempDir dir;
+  std::ofstream(dir.path() / "file") << "x";
+  EXPECT_THROW(PngFrameSink(dir.path() / "file"), std::runtime_error);
 }
 
 }  // namespace

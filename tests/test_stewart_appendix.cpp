@@ -2,6 +2,7 @@
 #include "control/model/stewart_appendix.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "stewart_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,9 +20,10 @@ namespace fc = fbsim::control;
 
 namespace {
 
-const std::string kAssets = FBSIM_ASSETS_DIR;
+using fbsim::testing::randomPoses;
+using fbsim::testing::stewartPreset;
 
-fc::StewartGeometry lebret() { return fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "lebret36")); }
+fc::StewartGeometry lebret() { return stewartPreset("lebret36"); }
 
 // A 3-6 geometry for other (a, b, d): only the joint points and the neutral height matter
 // for kinematics.
@@ -35,19 +37,10 @@ fc::StewartGeometry lebretWith(double a, double b, double d, double h) {
   return g;
 }
 
-// >= 100 random poses with cond(J_L) <= 1e3; generic (no angle at a special value), so
-// that a misprinted term that vanishes only on a special set shows up.
-std::vector<fc::StewartVector6> randomPoses(const fc::StewartGeometry& g, int count, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> lin(-0.5, 0.5), ang(-0.7, 0.7);
-  std::vector<fc::StewartVector6> poses;
-  while (static_cast<int>(poses.size()) < count) {
-    fc::StewartVector6 q;
-    q << lin(rng), lin(rng), lin(rng), ang(rng), ang(rng), ang(rng);
-    if (fc::stewartConditionNumber(fc::stewartLegJacobian(g, q)) <= 1e3) poses.push_back(q);
-  }
-  return poses;
-}
+// Random poses (randomPoses) with cond(J_L) <= 1e3, +-0.5 m and +-0.7 rad; generic (no
+// angle at a special value), so that a misprinted term that vanishes only on a special set
+// shows up.
+constexpr fbsim::testing::RandomPoseRange kAppendixPoses{.position = 0.5, .angle = 0.7, .max_cond = 1e3};
 
 // The equation each Appendix quantity comes from, to name it in messages.
 std::string nameLeg(int i) { return "L" + std::to_string(i + 1) + " (A" + std::to_string(i + 1) + ")"; }
@@ -70,7 +63,7 @@ std::string nameJ(int i, int c) {
 std::set<std::string> wrongEntries(const fc::StewartAppendixCorrections& fix, std::map<std::string, double>* worst) {
   const fc::StewartGeometry g = lebret();
   std::set<std::string> wrong;
-  for (const fc::StewartVector6& q : randomPoses(g, 200, 31)) {
+  for (const fc::StewartVector6& q : randomPoses(g, 200, 31, kAppendixPoses)) {
     fc::StewartKinematicsData d;
     fc::computeStewartLegJacobian(g, q, d);
     const fc::StewartAppendixResult r = fc::evaluateStewartAppendix(*g.lebret36, g.neutral_height, q, fix);
@@ -115,7 +108,7 @@ TEST(StewartAppendix, CorrectedEqualsVectorForm) {
   // requirement, the measured agreement is ~1e-15.
   const fc::StewartGeometry g = lebret();
   double worst = 0.0;
-  for (const fc::StewartVector6& q : randomPoses(g, 150, 2)) {
+  for (const fc::StewartVector6& q : randomPoses(g, 150, 2, kAppendixPoses)) {
     fc::StewartKinematicsData d;
     fc::computeStewartLegJacobian(g, q, d);
     const fc::StewartAppendixResult r = fc::evaluateStewartAppendixCorrected(g, q);
@@ -131,7 +124,7 @@ TEST(StewartAppendix, CorrectedEqualsVectorFormForOtherDimensions) {
   // The reading of b, d in (A1)-(A6) must hold for any dimensions, not only the preset's.
   for (const auto& [a, b, d, h] : std::vector<std::array<double, 4>>{{1.0, 2.0, 1.5, 1.2}, {3.0, 4.0, 0.2, 2.5}, {0.8, 1.0, 3.0, 1.0}}) {
     const fc::StewartGeometry g = lebretWith(a, b, d, h);
-    for (const fc::StewartVector6& q : randomPoses(g, 40, 3)) {
+    for (const fc::StewartVector6& q : randomPoses(g, 40, 3, kAppendixPoses)) {
       const fc::StewartAppendixResult r = fc::evaluateStewartAppendixCorrected(g, q);
       EXPECT_LT((r.L - fc::stewartLegLengths(g, q)).cwiseAbs().maxCoeff(), 1e-10);
       EXPECT_LT((r.J - fc::stewartLegJacobian(g, q)).cwiseAbs().maxCoeff(), 1e-10) << a << " " << b << " " << d;
@@ -201,7 +194,7 @@ TEST(StewartAppendix, PrintedAndCorrectedAgreeWhereTheMisprintsVanish) {
 }
 
 TEST(StewartAppendix, RejectsNonAppendixGeometry) {
-  const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "mathworks"));
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   EXPECT_THROW((void)fc::evaluateStewartAppendixPrinted(g, fc::StewartVector6::Zero()), std::invalid_argument);
   EXPECT_THROW((void)fc::evaluateStewartAppendixCorrected(g, fc::StewartVector6::Zero()), std::invalid_argument);
   EXPECT_THROW((void)fc::evaluateStewartAppendix(fc::Lebret36Parameters{1.0, -1.0, 1.0}, 2.0, fc::StewartVector6::Zero(), {}),

@@ -11,6 +11,8 @@
 #include "control/model/stewart_gravity.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "stewart_test_support.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,20 +33,11 @@ namespace fc = fbsim::control;
 
 namespace {
 
-const std::string kAssets = FBSIM_ASSETS_DIR;
+using fbsim::testing::report;
+using fbsim::testing::stewartPreset;
+
 constexpr double kH = 1e-3;  // [s] RK4 step
 constexpr double kOmegaN = 10.0;  // [rad/s] of the default gains
-
-fc::StewartGeometry preset(const std::string& name) {
-  return fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
-}
-
-void report(const std::string& key, double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", value);
-  ::testing::Test::RecordProperty(key, buf);
-  std::printf("  [measured] %s = %s\n", key.c_str(), buf);
-}
 
 fc::StewartVector6 vec6(double a, double b, double c, double d, double e, double f) {
   fc::StewartVector6 v;
@@ -173,7 +166,7 @@ TEST(StewartComputedTorque, DefaultsAreCriticallyDampedAtTenRadPerSecond) {
 TEST(StewartComputedTorque, OneStepIsTheInverseDynamicsOfTheCommandedAcceleration) {
   for (const std::string name : {"mathworks", "lebret36"}) {
     SCOPED_TRACE(name);
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     fc::StewartComputedTorqueController ctl({}, g);
     const fc::StewartVector6 q = vec6(0.05, -0.04, 0.03, 0.06, -0.05, 0.08);
     const fc::StewartVector6 qdot = vec6(0.2, -0.1, 0.15, -0.2, 0.1, 0.3);
@@ -209,7 +202,7 @@ TEST(StewartComputedTorque, OneStepIsTheInverseDynamicsOfTheCommandedAcceleratio
 }
 
 TEST(StewartComputedTorque, SetPointUsesInputQdWithZeroDesiredRatesAndTrajectorySetterMatchesOverload) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartVector6 q = vec6(0.05, -0.04, 0.03, 0.06, -0.05, 0.08);
   const fc::StewartVector6 qdot = vec6(0.2, -0.1, 0.15, -0.2, 0.1, 0.3);
   const auto in = plantInput(g, q, qdot, kQSet);
@@ -243,7 +236,7 @@ TEST(StewartComputedTorque, ExactModelSetPointFollowsTheLinearErrorDynamics) {
   // mathworks (the paper's platform) over 1 s = 10 / omega_n, lebret36 over 0.5 s.
   for (const auto& [name, t_end] : {std::pair<std::string, double>{"mathworks", 1.0}, {"lebret36", 0.5}}) {
     SCOPED_TRACE(name);
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     const SetPointResult res = setPointRun(g, g, t_end);
     report("exact_setpoint_deviation_closed_form_rel_" + name, res.closed_form);
     report("exact_setpoint_deviation_rk4_linear_rel_" + name, res.discrete);
@@ -255,7 +248,7 @@ TEST(StewartComputedTorque, ExactModelSetPointFollowsTheLinearErrorDynamics) {
 }
 
 TEST(StewartComputedTorque, ExactModelTracksASinusoid) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartVector6 c = vec6(0.0, 0.01, -0.02, 0.0, 0.01, 0.0);
   const fc::StewartVector6 a = vec6(0.05, 0.04, 0.03, 0.04, 0.05, 0.06);
   const fc::StewartVector6 w = vec6(2.0, 2.5, 3.0, 1.5, 2.2, 1.8);
@@ -295,7 +288,7 @@ TEST(StewartComputedTorque, ExactModelTracksASinusoid) {
 }
 
 TEST(StewartComputedTorque, TenPercentModelErrorBreaksTheLinearErrorDynamics) {
-  const fc::StewartGeometry plant = preset("mathworks");
+  const fc::StewartGeometry plant = stewartPreset("mathworks");
   const double t_end = 0.5;
   const SetPointResult exact = setPointRun(plant, plant, t_end);
 
@@ -327,7 +320,7 @@ TEST(StewartComputedTorque, TenPercentModelErrorBreaksTheLinearErrorDynamics) {
 // ---- saturation --------------------------------------------------------------------------------
 
 TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartVector6 q = vec6(0.05, -0.04, 0.03, 0.06, -0.05, 0.08);
   const fc::StewartVector6 qdot = vec6(0.2, -0.1, 0.15, -0.2, 0.1, 0.3);
   const auto in = plantInput(g, q, qdot, kQSet);
@@ -393,7 +386,7 @@ TEST(StewartComputedTorque, SaturationClampsPerLegAndCounts) {
 // ---- refusals -----------------------------------------------------------------------------------
 
 TEST(StewartComputedTorque, SingularJacobianIsRefused) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   auto in = plantInput(g, fc::StewartVector6::Zero(), fc::StewartVector6::Zero(), fc::StewartVector6::Zero());
   fc::StewartComputedTorqueController ctl({}, g);
   fc::StewartControllerInput singular = in;
@@ -412,7 +405,7 @@ TEST(StewartComputedTorque, SingularJacobianIsRefused) {
 }
 
 TEST(StewartComputedTorque, BadParametersAreRefusedNamingTheField) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const auto bad = [&](const std::function<void(fc::StewartComputedTorqueParams&)>& edit, const std::string& needle) {
     fc::StewartComputedTorqueParams p;
     edit(p);
@@ -452,7 +445,7 @@ TEST(StewartComputedTorque, BadParametersAreRefusedNamingTheField) {
 }
 
 TEST(StewartComputedTorque, NonFiniteInputsAreRefusedNamingTheField) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const auto good = plantInput(g, fc::StewartVector6::Zero(), fc::StewartVector6::Zero(), kQSet);
   fc::StewartComputedTorqueController ctl({}, g);
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -19,6 +19,7 @@
 
 #include "control/saturation_functions.hpp"
 #include "control/stewart_controllers.hpp"
+#include "test_support.hpp"
 
 namespace fc = fbsim::control;
 using fc::StewartMatrix6;
@@ -60,14 +61,10 @@ fc::StewartControllerInput restInput() {
   return in;
 }
 
+// The message of the std::invalid_argument that fn() throws.
 template <typename Fn>
 std::string thrownMessage(Fn&& fn) {
-  try {
-    fn();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "<no invalid_argument thrown>";
+  return fbsim::testing::thrownMessage<std::invalid_argument>(fn, "<no invalid_argument thrown>");
 }
 
 }  // namespace

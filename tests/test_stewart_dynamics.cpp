@@ -8,6 +8,8 @@
 #include "control/model/stewart_gravity.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "stewart_test_support.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,21 +31,12 @@ namespace fc = fbsim::control;
 
 namespace {
 
-const std::string kAssets = FBSIM_ASSETS_DIR;
+using fbsim::testing::report;
+using fbsim::testing::stewartPreset;
+
 constexpr int kStatesPerPreset = 100;
 
-fc::StewartGeometry preset(const std::string& name) {
-  return fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
-}
-
-std::vector<fc::StewartGeometry> presets() { return {preset("mathworks"), preset("lebret36")}; }
-
-void report(const std::string& key, double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", value);
-  ::testing::Test::RecordProperty(key, buf);
-  std::printf("  [measured] %s = %s\n", key.c_str(), buf);
-}
+std::vector<fc::StewartGeometry> presets() { return {stewartPreset("mathworks"), stewartPreset("lebret36")}; }
 
 struct State {
   fc::StewartVector6 q, qd;
@@ -569,7 +562,7 @@ TEST(StewartDynamics, EnergyRateEqualsLegForcePower) {
 
 // RK4 is fourth order on this model: the final-state error falls ~16x per halving of h.
 TEST(StewartDynamics, Rk4ConvergesAtFourthOrder) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const State s0 = randomStates(g, 1, 37)[0];
   auto tau = [](double t, const fc::StewartVector6&, const fc::StewartVector6&) {
     fc::StewartVector6 f = fc::StewartVector6::Constant(4e3);
@@ -637,7 +630,7 @@ TEST(StewartDynamics, InverseAndForwardDynamicsAreInverses) {
 }
 
 TEST(StewartDynamics, BadInputThrows) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartVector6 z = fc::StewartVector6::Zero();
   fc::StewartVector6 bad = z;
   bad(2) = std::nan("");
@@ -714,7 +707,7 @@ TEST(StewartDynamics, BadInputThrows) {
 
 // Wall time of one evaluation (for the report; no assertion on speed).
 TEST(StewartDynamics, EvaluationCost) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const auto states = randomStates(g, 50, 53);
   const auto t0 = std::chrono::steady_clock::now();
   double sink = 0.0;

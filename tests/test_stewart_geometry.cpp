@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "stewart_test_support.hpp"
 #include "test_support.hpp"
 
 #include <cmath>
@@ -22,6 +23,7 @@ using nlohmann::json;
 namespace {
 
 const std::string kAssets = FBSIM_ASSETS_DIR;
+using fbsim::testing::stewartPreset;
 constexpr double kPi = std::numbers::pi;
 
 json readJson(const std::string& path) {
@@ -66,7 +68,7 @@ Eigen::Matrix3d Rz(double t) {
 }  // namespace
 
 TEST(StewartGeometry, MathworksPresetMatchesIssueNumbers) {
-  const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "mathworks"));
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   EXPECT_EQ(g.name, "mathworks");
   EXPECT_FALSE(g.notes.empty());
   EXPECT_FALSE(g.lebret36.has_value());
@@ -94,7 +96,7 @@ TEST(StewartGeometry, MathworksPresetMatchesIssueNumbers) {
 }
 
 TEST(StewartGeometry, MathworksEveryLegIs3p1538AtHome) {
-  const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "mathworks"));
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartPoints p_WT = fc::stewartPlatformJointsWorld(g, fc::StewartVector6::Zero());
   for (int i = 0; i < 6; ++i) {
     // The issue quotes 3.1538 m (4 decimals): allow half a unit in the last place.
@@ -109,7 +111,7 @@ TEST(StewartGeometry, MathworksEveryLegIs3p1538AtHome) {
 TEST(StewartGeometry, PartLengthsAreThoseOfSolidCylindersWithTheGivenInertia) {
   // Recorded choice (notes field): l = sqrt((12 I_t - 6 I_a) / m), COM at l / 2.
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
+    const fc::StewartGeometry g = stewartPreset(name);
     for (const fc::StewartLegPart* part : {&g.leg_lower, &g.leg_upper}) {
       const Eigen::Vector3d& I = part->inertia_principal;
       const double l = std::sqrt((12 * I(0) - 6 * I(2)) / part->mass);
@@ -126,7 +128,7 @@ TEST(StewartGeometry, PartLengthsAreThoseOfSolidCylindersWithTheGivenInertia) {
 }
 
 TEST(StewartGeometry, Lebret36PresetHasTheAppendixShape) {
-  const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "lebret36"));
+  const fc::StewartGeometry g = stewartPreset("lebret36");
   ASSERT_TRUE(g.lebret36.has_value());
   const double a = g.lebret36->a, b = g.lebret36->b, d = g.lebret36->d;
   const double R = std::sqrt((b * b + b * d + d * d) / 3.0);
@@ -262,7 +264,7 @@ TEST(StewartGeometry, InverseAngularVelocityMapThrowsAtBetaHalfPi) {
 }
 
 TEST(StewartGeometry, PlatformJointsAtHomeAreLiftedByNeutralHeight) {
-  const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, "mathworks"));
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const fc::StewartPoints p_WT = fc::stewartPlatformJointsWorld(g, fc::StewartVector6::Zero());
   for (int i = 0; i < 6; ++i)
     EXPECT_TRUE(p_WT.col(i).isApprox(g.p_PT.col(i) + Eigen::Vector3d(0, 0, g.neutral_height)));
@@ -308,8 +310,6 @@ std::string rejection(const json& j) {
   ADD_FAILURE() << "accepted";
   return {};
 }
-
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 }  // namespace
 
@@ -361,7 +361,7 @@ TEST(StewartGeometryDegenerate, SingularHomePoseIsRefusedByTheConditionNumber) {
 
 TEST(StewartGeometryDegenerate, ConditionLimitLeavesRoomForRealDesigns) {
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
+    const fc::StewartGeometry g = stewartPreset(name);
     EXPECT_LT(fc::stewartConditionNumber(fc::stewartLegJacobian(g, fc::StewartVector6::Zero())), 2.0) << name;
   }
   // The mathworks platform scaled down 100 times (a 1 cm platform): accepted.

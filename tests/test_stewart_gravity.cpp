@@ -4,6 +4,8 @@
 #include "control/model/stewart_gravity.hpp"
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "stewart_test_support.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/AutoDiff>
@@ -21,53 +23,32 @@ namespace fc = fbsim::control;
 
 namespace {
 
-const std::string kAssets = FBSIM_ASSETS_DIR;
-constexpr double kG = 9.81;
+using fbsim::testing::randomPoses;
+using fbsim::testing::stewartPreset;
 
-fc::StewartGeometry preset(const std::string& name) {
-  return fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
-}
+constexpr double kG = 9.81;
 
 // mathworks with the platform COM moved off the centre, to exercise that term.
 fc::StewartGeometry offsetCom() {
-  fc::StewartGeometry g = preset("mathworks");
+  fc::StewartGeometry g = stewartPreset("mathworks");
   g.p_PC = Eigen::Vector3d(0.12, -0.07, 0.25);
   return g;
-}
-
-std::vector<fc::StewartVector6> randomPoses(const fc::StewartGeometry& g, int count, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> lin(-0.5, 0.5), ang(-0.6, 0.6);
-  std::vector<fc::StewartVector6> poses;
-  while (static_cast<int>(poses.size()) < count) {
-    fc::StewartVector6 q;
-    q << lin(rng), lin(rng), lin(rng), ang(rng), ang(rng), ang(rng);
-    if (fc::stewartConditionNumber(fc::stewartLegJacobian(g, q)) <= 1e3) poses.push_back(q);
-  }
-  return poses;
 }
 
 // Potential energy written independently: COMs placed on the rigid-body model
 // (lower part about the base joint, upper part at c_upper below the platform joint).
 template <typename S>
 Eigen::Matrix<S, 3, 1> potentialRegressorIndependent(const fc::StewartGeometry& g, const Eigen::Matrix<S, 6, 1>& q) {
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   using V3 = Eigen::Matrix<S, 3, 1>;
-  const S b = q(3), c = q(4), d = q(5);
-  auto rotate = [&](const V3& p) {
-    const V3 a1(cos(d) * p(0) - sin(d) * p(1), sin(d) * p(0) + cos(d) * p(1), p(2));   // Rz(delta)
-    const V3 a2(a1(0), cos(b) * a1(1) - sin(b) * a1(2), sin(b) * a1(1) + cos(b) * a1(2));  // Rx(beta)
-    return V3(cos(c) * a2(0) + sin(c) * a2(2), a2(1), -sin(c) * a2(0) + cos(c) * a2(2));   // Ry(gamma)
-  };
-  const V3 centre(q(0), q(1), S(g.neutral_height) + q(2));
+  // The platform points in the world, written independently (stewart_test_support.hpp).
+  const auto world = [&](const V3& p) { return fbsim::testing::platformPointIndependent(g, q, p); };
   Eigen::Matrix<S, 3, 1> v;
-  v(0) = S(kG) * (centre + rotate(g.p_PC.cast<S>()))(2);
+  v(0) = S(kG) * world(g.p_PC.cast<S>())(2);
   v(1) = S(0);
   v(2) = S(0);
   for (int i = 0; i < 6; ++i) {
-    const V3 T = centre + rotate(g.p_PT.col(i).cast<S>());
+    const V3 T = world(g.p_PT.col(i).cast<S>());
     const V3 B = g.p_WB.col(i).cast<S>();
     const V3 l = T - B;
     const V3 u = l / sqrt(l.squaredNorm());
@@ -82,7 +63,7 @@ Eigen::Matrix<S, 3, 1> potentialRegressorIndependent(const fc::StewartGeometry& 
 }  // namespace
 
 TEST(StewartGravity, PotentialMatchesIndependentForm) {
-  for (const fc::StewartGeometry& g : {preset("mathworks"), preset("lebret36"), offsetCom()}) {
+  for (const fc::StewartGeometry& g : {stewartPreset("mathworks"), stewartPreset("lebret36"), offsetCom()}) {
     for (const fc::StewartVector6& q : randomPoses(g, 100, 8)) {
       const Eigen::Vector3d v = fc::stewartPotentialEnergyRegressor(g, q);
       // V ~ 1e2 J/kg: 1e-12 is rounding of a sum of a dozen O(10) terms.
@@ -99,7 +80,7 @@ TEST(StewartGravity, RegressorMatchesCentralFiniteDifferencesOfPotential) {
   const double h = 1e-5;
   double worst = 0.0;
   int checked = 0;
-  for (const fc::StewartGeometry& g : {preset("mathworks"), preset("lebret36"), offsetCom()}) {
+  for (const fc::StewartGeometry& g : {stewartPreset("mathworks"), stewartPreset("lebret36"), offsetCom()}) {
     for (const fc::StewartVector6& q : randomPoses(g, 100, 21)) {
       const fc::StewartGravityRegressor Y = fc::stewartGravityRegressor(g, q);
       fc::StewartGravityRegressor Y_fd;
@@ -128,14 +109,12 @@ TEST(StewartGravity, RegressorMatchesCentralFiniteDifferencesOfPotential) {
     }
   }
   EXPECT_EQ(checked, 300);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", worst);
-  RecordProperty("worst_relative_fd_error", buf);
+  fbsim::testing::recordMeasured("worst_relative_fd_error", worst);
 }
 
 TEST(StewartGravity, RegressorMatchesAutoDiffOfIndependentPotential) {
   using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
-  for (const fc::StewartGeometry& g : {preset("mathworks"), preset("lebret36"), offsetCom()}) {
+  for (const fc::StewartGeometry& g : {stewartPreset("mathworks"), stewartPreset("lebret36"), offsetCom()}) {
     for (const fc::StewartVector6& q : randomPoses(g, 100, 4)) {
       Eigen::Matrix<AD, 6, 1> qa;
       for (int k = 0; k < 6; ++k) qa(k) = AD(q(k), 6, k);
@@ -152,7 +131,7 @@ TEST(StewartGravity, HandComputationAtHome) {
   // mathworks is threefold and mirror symmetric, so at home G = [0, 0, G_z, 0, 0, 0] with
   // G_z = g [m_p + 6 m_u (1 - c_u rho^2 / L^3) + 6 m_l c_l rho^2 / L^3]
   // (d(u_z)/dZ = d(h/L)/dh = rho^2 / L^3, rho = horizontal leg extent).
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   const double L = std::sqrt(std::pow(std::cos(-50 * std::numbers::pi / 180) - 3 * std::cos(-2.5 * std::numbers::pi / 180), 2) +
                              std::pow(std::sin(-50 * std::numbers::pi / 180) - 3 * std::sin(-2.5 * std::numbers::pi / 180), 2) + 4.0);
   const double rho2 = L * L - 4.0;
@@ -188,7 +167,7 @@ TEST(StewartGravity, LegForcesFromRegressorSolveNewtonEulerStatics) {
   // Platform: sum F_i = m_p g e_z, sum r_i x F_i = (R p_PC) x m_p g e_z, solved for f_i.
   // Upper part along the axis: tau_i = f_i + m_u g u_z (actuator force, positive extends).
   // Virtual work says the same forces satisfy J_L^T tau = G = Y phi.
-  for (const fc::StewartGeometry& g : {preset("mathworks"), preset("lebret36"), offsetCom()}) {
+  for (const fc::StewartGeometry& g : {stewartPreset("mathworks"), stewartPreset("lebret36"), offsetCom()}) {
     const double mp = g.platform_mass, mu = g.leg_upper.mass, ml = g.leg_lower.mass;
     const double cu = g.leg_upper.com_from_joint, cl = g.leg_lower.com_from_joint;
     const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
@@ -220,7 +199,7 @@ TEST(StewartGravity, LegForcesFromRegressorSolveNewtonEulerStatics) {
 
 TEST(StewartGravity, MasslessLegsCarryThePlatformWeight) {
   // phi = [m_p, 0, 0]: leg forces along the legs balance the platform weight exactly.
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   for (const fc::StewartVector6& q : randomPoses(g, 100, 17)) {
     fc::StewartKinematicsData d;
     const fc::StewartGravityRegressor Y = fc::computeStewartGravityRegressor(g, q, d);
@@ -239,7 +218,7 @@ TEST(StewartGravity, MasslessLegsCarryThePlatformWeight) {
 }
 
 TEST(StewartGravity, BadGravityOrMassesThrow) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   EXPECT_THROW((void)fc::stewartGravityRegressor(g, fc::StewartVector6::Zero(), -1.0), std::invalid_argument);
   EXPECT_THROW((void)fc::stewartGravityRegressor(g, fc::StewartVector6::Zero(), std::nan("")), std::invalid_argument);
   EXPECT_THROW((void)fc::stewartPotentialEnergy(g, fc::StewartVector6::Zero(), Eigen::Vector3d(1, std::nan(""), 1)),

@@ -1,6 +1,8 @@
 // Stewart inverse kinematics, leg-rate Jacobian (vector form) and forward kinematics.
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
+#include "stewart_test_support.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/AutoDiff>
@@ -19,47 +21,20 @@ namespace fc = fbsim::control;
 
 namespace {
 
-const std::string kAssets = FBSIM_ASSETS_DIR;
+using fbsim::testing::randomPoses;
+using fbsim::testing::stewartPreset;
 
-fc::StewartGeometry preset(const std::string& name) {
-  return fc::loadStewartGeometry(fc::stewartPresetPath(kAssets, name));
-}
-
-// Random poses around home, kept if J_L is away from singular (cond <= max_cond).
-// Ranges: +-0.5 m in X, Y, Z and +-0.6 rad in each angle (about 99.8 % of these have
-// cond <= 1e3 and 96 % cond <= 30 for the mathworks preset).
-std::vector<fc::StewartVector6> randomPoses(const fc::StewartGeometry& g, int count, unsigned seed,
-                                            double max_cond = 1e3) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> lin(-0.5, 0.5), ang(-0.6, 0.6);
-  std::vector<fc::StewartVector6> poses;
-  while (static_cast<int>(poses.size()) < count) {
-    fc::StewartVector6 q;
-    q << lin(rng), lin(rng), lin(rng), ang(rng), ang(rng), ang(rng);
-    if (fc::stewartConditionNumber(fc::stewartLegJacobian(g, q)) <= max_cond) poses.push_back(q);
-  }
-  return poses;
-}
 
 // Leg lengths written independently of the library (elementary rotations by hand), templated
 // so that Eigen's AutoDiff can differentiate it.
 template <typename S>
 Eigen::Matrix<S, 6, 1> legLengthsIndependent(const fc::StewartGeometry& g, const Eigen::Matrix<S, 6, 1>& q) {
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   using V3 = Eigen::Matrix<S, 3, 1>;
-  const S b = q(3), c = q(4), d = q(5);
   Eigen::Matrix<S, 6, 1> L;
   for (int i = 0; i < 6; ++i) {
     const V3 p = g.p_PT.col(i).cast<S>();
-    // Rz(delta)
-    const V3 a1(cos(d) * p(0) - sin(d) * p(1), sin(d) * p(0) + cos(d) * p(1), p(2));
-    // Rx(beta)
-    const V3 a2(a1(0), cos(b) * a1(1) - sin(b) * a1(2), sin(b) * a1(1) + cos(b) * a1(2));
-    // Ry(gamma)
-    const V3 a3(cos(c) * a2(0) + sin(c) * a2(2), a2(1), -sin(c) * a2(0) + cos(c) * a2(2));
-    const V3 T(q(0) + a3(0), q(1) + a3(1), S(g.neutral_height) + q(2) + a3(2));
+    const V3 T = fbsim::testing::platformPointIndependent(g, q, p);
     const V3 l = T - g.p_WB.col(i).cast<S>();
     L(i) = sqrt(l.squaredNorm());
   }
@@ -79,7 +54,7 @@ fc::StewartMatrix6 centralDifferenceJacobian(const fc::StewartGeometry& g, const
 }  // namespace
 
 TEST(StewartKinematics, InverseKinematicsByHandForTranslations) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   fc::StewartVector6 q;
   q << 0.3, -0.2, 0.4, 0, 0, 0;
   fc::StewartKinematicsData d;
@@ -99,7 +74,7 @@ TEST(StewartKinematics, InverseKinematicsByHandForTranslations) {
 
 TEST(StewartKinematics, InverseKinematicsAgreesWithIndependentFormAtRandomPoses) {
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     for (const fc::StewartVector6& q : randomPoses(g, 100, 11)) {
       // 1e-14 m: both are a few rotations and a norm of O(1) numbers.
       EXPECT_LT((fc::stewartLegLengths(g, q) - legLengthsIndependent<double>(g, q)).cwiseAbs().maxCoeff(), 1e-14)
@@ -117,7 +92,7 @@ TEST(StewartKinematics, JacobianMatchesCentralFiniteDifferences) {
   int checked = 0;
   double worst = 0.0;
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     for (const fc::StewartVector6& q : randomPoses(g, 150, 1234)) {
       const fc::StewartMatrix6 J = fc::stewartLegJacobian(g, q);
       const fc::StewartMatrix6 J_fd = centralDifferenceJacobian(g, q, h);
@@ -129,15 +104,13 @@ TEST(StewartKinematics, JacobianMatchesCentralFiniteDifferences) {
     }
   }
   EXPECT_EQ(checked, 300);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3e", worst);
-  RecordProperty("worst_relative_fd_error", buf);
+  fbsim::testing::recordMeasured("worst_relative_fd_error", worst);
 }
 
 TEST(StewartKinematics, JacobianMatchesAutoDiff) {
   using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     for (const fc::StewartVector6& q : randomPoses(g, 100, 99)) {
       Eigen::Matrix<AD, 6, 1> qa;
       for (int k = 0; k < 6; ++k) qa(k) = AD(q(k), 6, k);
@@ -153,7 +126,7 @@ TEST(StewartKinematics, JacobianMatchesAutoDiff) {
 
 TEST(StewartKinematics, JacobianRowIsLegDirectionAndMoment) {
   // Independent reading of the rows: with the platform twist (v, omega), L_i' = u_i . (v + omega x r_i).
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   fc::StewartVector6 q;
   q << 0.1, -0.2, 0.3, 0.2, -0.3, 0.5;
   fc::StewartKinematicsData d;
@@ -181,13 +154,13 @@ TEST(StewartKinematics, ConditionNumber) {
 TEST(StewartKinematics, ForwardKinematicsRoundTrip) {
   fc::StewartKinematicsData d;
   for (const char* name : {"mathworks", "lebret36"}) {
-    const fc::StewartGeometry g = preset(name);
+    const fc::StewartGeometry g = stewartPreset(name);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> noise(-0.05, 0.05);
     // cond <= 30: near a singularity a second assembly mode can lie closer than the 0.05
     // perturbation of the guess (seen at cond ~ 94: another solution 0.025 away), and Newton
     // may legitimately converge there.
-    for (const fc::StewartVector6& q : randomPoses(g, 100, 77, 30.0)) {
+    for (const fc::StewartVector6& q : randomPoses(g, 100, 77, {.max_cond = 30.0})) {
       const fc::StewartVector6 L = fc::stewartLegLengths(g, q);
       fc::StewartVector6 guess = q;
       for (int k = 0; k < 6; ++k) guess(k) += noise(rng);
@@ -205,7 +178,7 @@ TEST(StewartKinematics, ForwardKinematicsRoundTrip) {
 }
 
 TEST(StewartKinematics, ForwardKinematicsFromHomeReachesNearbyPose) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   fc::StewartVector6 q;
   q << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0;  // the paper's qd (offset from home)
   fc::StewartKinematicsData d;
@@ -214,7 +187,7 @@ TEST(StewartKinematics, ForwardKinematicsFromHomeReachesNearbyPose) {
 }
 
 TEST(StewartKinematics, ForwardKinematicsFailuresThrow) {
-  const fc::StewartGeometry g = preset("mathworks");
+  const fc::StewartGeometry g = stewartPreset("mathworks");
   fc::StewartKinematicsData d;
   // Unreachable: every leg 0.5 m, but base joints are on r = 3 m and platform joints on
   // r = 1 m, so each leg is at least 2 m long.
@@ -253,7 +226,7 @@ TEST(StewartKinematics, ForwardKinematicsFailuresThrow) {
 }
 
 TEST(StewartKinematics, ZeroLengthLegThrows) {
-  fc::StewartGeometry g = preset("mathworks");
+  fc::StewartGeometry g = stewartPreset("mathworks");
   g.p_PT.col(2) = g.p_WB.col(2) - Eigen::Vector3d(0, 0, g.neutral_height);  // joint 3 on its base joint at home
   try {
     (void)fc::stewartLegLengths(g, fc::StewartVector6::Zero());

@@ -9,6 +9,7 @@
 #include "engine/errors.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
+#include "stewart_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,17 +21,8 @@ namespace fbsim::engine {
 namespace {
 
 using control::StewartVector6;
-
-control::StewartGeometry preset(const std::string& name) {
-  return control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, name));
-}
-
-StewartVector6 randomPose(std::mt19937& rng) {
-  std::uniform_real_distribution<double> pos(-0.3, 0.3), ang(-0.3, 0.3);
-  StewartVector6 q;
-  q << pos(rng), pos(rng), pos(rng), ang(rng), ang(rng), ang(rng);
-  return q;
-}
+using fbsim::testing::randomPose;
+using fbsim::testing::stewartPreset;
 
 // Assembly from inverse kinematics puts every upper-leg tip on its platform point and
 // the prismatic coordinates equal the analytic leg lengths (both to rounding, 1e-12 m on
@@ -38,7 +30,7 @@ StewartVector6 randomPose(std::mt19937& rng) {
 TEST(StewartModel, AssemblesAtRandomPosesWithClosedLoops) {
   std::mt19937 rng(7);
   for (const std::string name : {"mathworks", "lebret36"}) {
-    const auto g = preset(name);
+    const auto g = stewartPreset(name);
     World world(WorldConfig{});
     StewartModel model(g, world);
     for (int trial = 0; trial < 100; ++trial) {
@@ -55,7 +47,7 @@ TEST(StewartModel, AssemblesAtRandomPosesWithClosedLoops) {
 // and a platform twist whose Euler-angle rates read back as q'.
 TEST(StewartModel, TaskRatesMapToLegRates) {
   std::mt19937 rng(8);
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModel model(g, world);
   std::uniform_real_distribution<double> rate(-0.5, 0.5);
@@ -71,7 +63,7 @@ TEST(StewartModel, TaskRatesMapToLegRates) {
 }
 
 TEST(StewartModel, RejectsUnreachablePose) {
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   World world(WorldConfig{});
   StewartModelOptions options;
   options.q_initial << 0, 0, 5.0, 0, 0, 0;  // 5 m above home: legs far past their maximum
@@ -85,7 +77,7 @@ TEST(StewartModel, RejectsUnreachablePose) {
 TEST(StewartModel, GravityRegressorForcesHoldThePlatform) {
   std::mt19937 rng(9);
   for (const std::string name : {"mathworks", "lebret36"}) {
-    const auto g = preset(name);
+    const auto g = stewartPreset(name);
     WorldConfig wc;
     wc.solver = ConstraintSolverType::kMlcpDantzig;
     World world(wc);
@@ -114,7 +106,7 @@ TEST(StewartModel, GravityRegressorForcesHoldThePlatform) {
 // so the mismatch is O(dt): 1e-4 of the largest leg rate at dt = 1 ms, and it falls at
 // least in proportion to dt when dt is halved twice.
 double worstRateMismatch(double dt, double t_end) {
-  const auto g = preset("mathworks");
+  const auto g = stewartPreset("mathworks");
   WorldConfig wc;
   wc.dt = dt;
   wc.solver = ConstraintSolverType::kMlcpDantzig;

@@ -25,23 +25,9 @@ namespace fbsim::scenario {
 namespace {
 
 using control::StewartVector6;
+using fbsim::testing::readFile;
 using fbsim::testing::TempDir;
-
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string thrownMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(nothing thrown)";
-}
+using fbsim::testing::thrownMessage;
 
 const Json& claimOf(const Json& comparison, const std::string& set, const std::string& starts_with) {
   for (const auto& c : comparison["gain_sets"][set]["claims"])

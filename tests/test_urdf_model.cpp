@@ -30,13 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using fbsim::testing::TempDir;
-
-void writeFile(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  ASSERT_TRUE(out.good()) << path;
-}
+using fbsim::testing::writeFileMakingFolders;
 
 // ---------------------------------------------------------------------------------------
 // The arm with one slot for a defect in the moving link and one in its joint.
@@ -82,8 +76,6 @@ std::string parseError(const std::string& xml, const std::string& source, const 
   return {};
 }
 
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
-
 TEST(UrdfModelErrors, ValidArmParses) {
   const UrdfModel m = parseUrdfString(arm(kGoodArmLink, kGoodShoulder), "good.urdf", ".");
   EXPECT_EQ(m.name, "arm_test");
@@ -114,7 +106,7 @@ TEST(UrdfModelErrors, XmlSyntaxError) {
 TEST(UrdfModelErrors, XmlSyntaxErrorInFileNamesTheFile) {
   const TempDir tmp;
   const fs::path file = tmp.path() / "broken_arm.urdf";
-  writeFile(file, "<robot name=\"x\"><link name=\"base\"></robot>");
+  writeFileMakingFolders(file, "<robot name=\"x\"><link name=\"base\"></robot>");
   try {
     (void)parseUrdfFile(file);
     FAIL() << "expected ModelError";
@@ -616,7 +608,7 @@ TEST(UrdfModelHostile, FolderAndHugeFileAreRefusedNamingThem) {
     EXPECT_CONTAINS(e.what(), "is a folder, not a URDF file");
   }
   const fs::path big = tmp.path() / "big.urdf";
-  writeFile(big, "<robot/>");
+  writeFileMakingFolders(big, "<robot/>");
   fs::resize_file(big, kMaxUrdfBytes + 1);  // sparse
   try {
     (void)parseUrdfFile(big);
@@ -809,7 +801,7 @@ TEST(UrdfModelParse, InertialOriginRotationAndFullTensor) {
 
 TEST(UrdfModelParse, VisualsCollisionsAndMaterials) {
   const TempDir tmp;
-  writeFile(tmp.path() / "meshes" / "forearm.stl", "solid x\nendsolid x\n");  // only its existence is checked here
+  writeFileMakingFolders(tmp.path() / "meshes" / "forearm.stl", "solid x\nendsolid x\n");  // only its existence is checked here
   const std::string xml = R"(<?xml version="1.0"?>
 <robot name="looks">
   <material name="blue"><color rgba="0 0 1 1"/></material>
@@ -874,9 +866,9 @@ TEST(UrdfModelParse, VisualsCollisionsAndMaterials) {
 TEST(UrdfModelParse, MeshPathsFromAFileAreRelativeToItsFolder) {
   const TempDir tmp;
   const fs::path mesh = tmp.path() / "robot" / "meshes" / "arm.obj";
-  writeFile(mesh, "v 0 0 0\n");
+  writeFileMakingFolders(mesh, "v 0 0 0\n");
   const fs::path file = tmp.path() / "robot" / "urdf" / "arm.urdf";
-  writeFile(file, armWithLink(R"(
+  writeFileMakingFolders(file, armWithLink(R"(
   <link name="arm">
     <inertial><mass value="1.5"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/></inertial>
     <visual><geometry><mesh filename="../meshes/arm.obj"/></geometry></visual>
@@ -893,9 +885,9 @@ TEST(UrdfModelParse, MeshPathsFromAFileAreRelativeToItsFolder) {
 TEST(UrdfModelParse, PackageAndAbsoluteMeshPaths) {
   const TempDir tmp;
   const fs::path assets = tmp.path() / "assets";
-  writeFile(assets / "meshes" / "link.stl", "solid x\nendsolid x\n");
+  writeFileMakingFolders(assets / "meshes" / "link.stl", "solid x\nendsolid x\n");
   const fs::path absolute_mesh = tmp.path() / "elsewhere" / "cam.stl";
-  writeFile(absolute_mesh, "solid y\nendsolid y\n");
+  writeFileMakingFolders(absolute_mesh, "solid y\nendsolid y\n");
   const std::string xml = arm(std::string(R"(
   <link name="arm">
     <inertial><mass value="1.5"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.001"/></inertial>
