@@ -306,16 +306,7 @@ std::string nested(int levels, const std::string& inner = "") {
 
 template <class F>
 std::string configError(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected ConfigError, got: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "expected ConfigError";
-  return {};
+  return fbsim::testing::requiredMessage<ConfigError>(f, "ConfigError");
 }
 
 TEST(ConfigLimits, ValueNested100kLevelsInAFileIsRefusedNamingFileAndLine) {

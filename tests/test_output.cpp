@@ -64,16 +64,7 @@ void makeOwnOutput(const fs::path& dest, const std::map<std::string, std::string
 /// The message of the OutputRefused that `make` throws ("" and a test failure if none).
 template <class F>
 std::string refusal(F make) {
-  try {
-    make();
-  } catch (const OutputRefused& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not OutputRefused: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "not refused";
-  return "";
+  return fbsim::testing::requiredMessage<OutputRefused>(make, "OutputRefused");
 }
 
 // ---------------------------------------------------------------------------------------

@@ -3,7 +3,8 @@
 // Pinocchio's buildModels serve their suites). This header is the entry point and needs
 // only the standard library and GoogleTest; fixtures that need the project's headers
 // have their own, so that a test includes only what it uses:
-//   - stewart_test_support.hpp: Stewart geometry presets from assets/, random poses.
+//   - stewart_test_support.hpp: Stewart geometry presets from assets/, random poses, the
+//     platform points placed by hand (independently of control/).
 //   - arm2_test_support.hpp:    the two-link arm with hand-checkable parameters.
 //   - stewart_chain_fixture.hpp / stewart_chain_checks.hpp: the Bullet Stewart platform
 //     stepped open loop, and the closed-chain checks built on it.
@@ -94,6 +95,22 @@ std::string thrownMessage(Fn&& fn, const std::string& if_none = "(nothing thrown
     return e.what();
   }
   return if_none;
+}
+
+/// The message of the `Exception` that `fn()` must throw: "" and a test failure when it
+/// throws another exception or nothing (`name` names `Exception` in the failure).
+template <class Exception, class Fn>
+std::string requiredMessage(Fn&& fn, const std::string& name) {
+  try {
+    fn();
+  } catch (const Exception& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected " << name << ", got: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "expected " << name << ", nothing thrown";
+  return {};
 }
 
 /// A measured number as a property of the current test in the XML report ("%.3e").
