@@ -21,11 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using fbsim::testing::TempDir;
-
-void writeFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using fbsim::testing::writeFile;
 
 // Defaults with every kind of value, nested twice.
 Json defaults() {
@@ -50,8 +46,6 @@ std::string mergeError(const Json& overrides, const std::string& where = "user.j
   ADD_FAILURE() << "expected ConfigError for " << overrides.dump();
   return {};
 }
-
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 TEST(MergeConfig, EmptyOverridesKeepDefaults) {
   EXPECT_EQ(mergeConfig(defaults(), Json::object(), "x"), defaults());
@@ -312,16 +306,7 @@ std::string nested(int levels, const std::string& inner = "") {
 
 template <class F>
 std::string configError(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected ConfigError, got: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "expected ConfigError";
-  return {};
+  return fbsim::testing::requiredMessage<ConfigError>(f, "ConfigError");
 }
 
 TEST(ConfigLimits, ValueNested100kLevelsInAFileIsRefusedNamingFileAndLine) {

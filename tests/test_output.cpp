@@ -25,19 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using fbsim::testing::readFile;
 using fbsim::testing::TempDir;
-
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using fbsim::testing::writeFile;
 
 fs::path withSuffix(fs::path p, const char* suffix) {
   p += suffix;
@@ -74,19 +64,8 @@ void makeOwnOutput(const fs::path& dest, const std::map<std::string, std::string
 /// The message of the OutputRefused that `make` throws ("" and a test failure if none).
 template <class F>
 std::string refusal(F make) {
-  try {
-    make();
-  } catch (const OutputRefused& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not OutputRefused: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "not refused";
-  return "";
+  return fbsim::testing::requiredMessage<OutputRefused>(make, "OutputRefused");
 }
-
-#define EXPECT_CONTAINS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << (text)
 
 // ---------------------------------------------------------------------------------------
 // StagedDirectory: staging, commit, failure
