@@ -3,7 +3,7 @@
 // arm with a payload the controller does not know.
 //
 //   arm2_delay [--config FILE.json] [--set KEY=VALUE ...] [--t-end T] [--case NAME]
-//              [--out DIR] [--print-config] [--plots]
+//              [--out DIR] [--print-config] [--plots] [--quiet] (scenarios/common/scenario_options.hpp)
 //
 // Outputs (staged: nothing is left half-written; a failed run keeps the previous outputs):
 //   DIR/<case>/data.csv       t, q, q0, q', tau, u, thetahat, theta, w, z, H, V every output.csv_every steps
@@ -18,6 +18,7 @@
 #include "scenarios/arm2_delay/arm2_delay_config.hpp"
 #include "scenarios/arm2_delay/arm2_delay_run.hpp"
 #include "scenarios/common/cli.hpp"
+#include "scenarios/common/scenario_options.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/config_archive.hpp"
 #include "scenarios/common/output.hpp"
@@ -43,30 +44,16 @@ int main(int argc, char** argv) {
         "Two-link arm with input delay under the energy-based adaptive L2-disturbance-attenuation controller "
         "(Ren, Sun & Fu 2014, section 5), simulated with Bullet. Defaults are the paper's numbers; see "
         "docs/arm2_delay.md."};
-    std::string config_file;
-    std::vector<std::string> settings;
-    std::optional<double> t_end;
+    sc::ScenarioOptions opt;
+    opt.out_dir = "out/arm2_delay";
     std::string case_name;
-    std::string out_dir = "out/arm2_delay";
-    bool print_config = false;
-    bool plots = false;
-    app.add_option("--config", config_file, "JSON file overriding the defaults key by key")->check(CLI::ExistingFile);
-    app.add_option("--set", settings, "override one key, e.g. --set controller.law=pre_feedback (repeatable)");
-    app.add_option("--t-end", t_end, "simulated horizon [s] (overrides t_end)");
+    sc::addScenarioOptions(app, opt, "controller.law=pre_feedback", "simulated horizon per case [s] (default from config: 20)");
     app.add_option("--case", case_name, "run only the case with this name (default: all)");
-    app.add_option("--out", out_dir,
-                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
-                   "anything else is refused)")
-        ->capture_default_str();
-    app.add_flag("--print-config", print_config, "print the resolved configuration as JSON and exit");
-    app.add_flag("--plots", plots, "draw the figures into OUT/figures after the run (scripts/plot.py)");
-    fbsim::engine::RenderOptions render;
-    sc::addRenderOptions(app, render);
     if (const auto rc = sc::parseCommandLine(app, argc, argv)) return *rc;
 
     const arm2::Arm2DelayConfig defaults;
-    arm2::Arm2DelayConfig cfg = sc::resolveConfigStruct(defaults, config_file, settings);
-    if (t_end) cfg.t_end = *t_end;
+    arm2::Arm2DelayConfig cfg = sc::resolveConfigStruct(defaults, opt.config_file, opt.settings);
+    if (opt.t_end) cfg.t_end = *opt.t_end;
     if (!case_name.empty()) {
       std::vector<arm2::CaseConfig> picked;
       std::string names;
@@ -79,12 +66,12 @@ int main(int argc, char** argv) {
     }
     arm2::validateArm2DelayConfig(cfg);
     const sc::Json resolved(cfg);
-    if (print_config) {
+    if (opt.print_config) {
       std::cout << resolved.dump(2) << '\n';
       return 0;
     }
 
-    sc::StagedDirectory staged(out_dir, "arm2_delay");  // refuses an unusable --out before the run
+    sc::StagedDirectory staged(opt.out_dir, "arm2_delay");  // refuses an unusable --out before the run
     std::vector<arm2::Arm2CaseResult> results;
     for (const auto& c : cfg.cases) {
       // CHOSEN: the arm moves in the x-z plane; look at it along +y from 5.5 m.
@@ -92,8 +79,8 @@ int main(int argc, char** argv) {
       camera.p_WC = Eigen::Vector3d(0.3, -5.5, 0.4);
       camera.p_WT = Eigen::Vector3d(0.3, 0.0, 0.3);
       camera.fov_y_deg = 40.0;
-      auto recorder = sc::makeRunRecorder(render, c.name, camera);
-      results.push_back(arm2::runArm2Case(cfg, c, staged.path() / c.name, /*progress=*/true, recorder.get()));
+      auto recorder = sc::makeRunRecorder(opt.render, c.name, camera);
+      results.push_back(arm2::runArm2Case(cfg, c, staged.path() / c.name, /*progress=*/!opt.quiet, recorder.get()));
       if (recorder) recorder->finish();
       const arm2::Arm2CaseResult& r = results.back();
       const sc::Json& s = r.summary;
@@ -109,7 +96,7 @@ int main(int argc, char** argv) {
     }
     sc::writeJson(staged.path() / "summary.json", arm2::evaluateArm2Claims(cfg, cfg.cases, results));
     sc::writeJson(staged.path() / "config.json", resolved);
-    const bool figures_ok = !plots || sc::drawFiguresOrWarn("arm2_delay", "arm2_delay", staged.path());
+    const bool figures_ok = !opt.plots || sc::drawFiguresOrWarn("arm2_delay", "arm2_delay", staged.path());
     staged.commit();
     std::printf("arm2_delay: outputs in %s\n", staged.destination().string().c_str());
     return figures_ok ? sc::kExitSuccess : sc::kExitFiguresFailed;

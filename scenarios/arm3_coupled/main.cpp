@@ -12,6 +12,7 @@
 #include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 #include "scenarios/arm3_coupled/arm3_coupled_run.hpp"
 #include "scenarios/common/cli.hpp"
+#include "scenarios/common/scenario_options.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/config_archive.hpp"
 #include "scenarios/common/output.hpp"
@@ -29,37 +30,25 @@ int main(int argc, char** argv) {
   using namespace fbsim::scenario;
   return guardedMain("arm3_coupled", [&]() -> int {
     CLI::App app{"3-DOF arm (paper 001): NNAC with CUC vs NNAC without CUC vs AC, in Bullet"};
-    std::string config_file, out_dir = "out/arm3_coupled", controller;
-    std::vector<std::string> settings;
-    std::optional<double> t_end;  // every given value goes to the config, whose validate() refuses 0, -1, -0, nan
-    bool print_config = false, quiet = false, plots = false;
-    app.add_option("--config", config_file, "JSON file overriding the defaults (keys as in --print-config)")
-        ->check(CLI::ExistingFile);
-    app.add_option("--set", settings, "override one key, e.g. --set controller.eps_v=0.05");
-    app.add_option("--out", out_dir,
-                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
-                   "anything else is refused)");
-    app.add_option("--t-end", t_end, "simulated time per controller [s] (default from config: 20)");
+    ScenarioOptions opt;
+    opt.out_dir = "out/arm3_coupled";
+    std::string controller;
+    addScenarioOptions(app, opt, "controller.eps_v=0.05", "simulated time per controller [s] (default from config: 20)");
     app.add_option("--controller", controller, "run only this controller: nnac_cuc, nnac or ac (default: all three)");
-    app.add_flag("--print-config", print_config, "print the resolved config as JSON and exit");
-    app.add_flag("--plots", plots, "draw the figures (scripts/plot.py) into <out>/figures");
-    app.add_flag("--quiet", quiet, "no progress line");
-    fbsim::engine::RenderOptions render;
-    addRenderOptions(app, render);
     if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
     const Arm3CoupledConfig defaults;
-    Arm3CoupledConfig config = resolveConfigStruct(defaults, config_file, settings);
-    if (t_end) config.simulation.t_end = *t_end;
+    Arm3CoupledConfig config = resolveConfigStruct(defaults, opt.config_file, opt.settings);
+    if (opt.t_end) config.simulation.t_end = *opt.t_end;
     if (!controller.empty()) config.evaluation.controllers = {controller};
     config.validate();
     const Json config_json = toConfigJson(config);
-    if (print_config) {
+    if (opt.print_config) {
       std::cout << config_json.dump(2) << "\n";
       return 0;
     }
 
-    StagedDirectory staging(out_dir, "arm3_coupled");  // refuses an unusable --out before the run
+    StagedDirectory staging(opt.out_dir, "arm3_coupled");  // refuses an unusable --out before the run
     writeJson(staging.path() / "config.json", config_json);
     std::vector<Arm3RunResult> results;
     for (const std::string& name : config.evaluation.controllers) {
@@ -69,18 +58,18 @@ int main(int argc, char** argv) {
       camera.p_WC = Eigen::Vector3d(2.0, -7.5, 8.5);
       camera.p_WT = Eigen::Vector3d(2.0, 1.0, 0.0);
       camera.fov_y_deg = 55.0;
-      auto recorder = makeRunRecorder(render, name, camera);
-      results.push_back(runArm3Coupled(config, kind, staging.path() / name, !quiet, recorder.get()));
+      auto recorder = makeRunRecorder(opt.render, name, camera);
+      results.push_back(runArm3Coupled(config, kind, staging.path() / name, !opt.quiet, recorder.get()));
       if (recorder) recorder->finish();
       std::fprintf(stderr, "%-9s %ld steps in %.2f s wall\n", name.c_str(), results.back().steps,
                    results.back().wall_seconds);
     }
     const Json comparison = compareArm3Runs(config, results);
     writeJson(staging.path() / "comparison.json", comparison);
-    const bool figures_ok = !plots || drawFiguresOrWarn("arm3_coupled", "arm3_coupled", staging.path());
+    const bool figures_ok = !opt.plots || drawFiguresOrWarn("arm3_coupled", "arm3_coupled", staging.path());
     staging.commit();
     std::cout << describeArm3Comparison(comparison) << "outputs in " << staging.destination().string() << "\n";
-    if (plots && figures_ok) std::cout << "figures in " << (staging.destination() / "figures").string() << "\n";
+    if (opt.plots && figures_ok) std::cout << "figures in " << (staging.destination() / "figures").string() << "\n";
     return figures_ok ? kExitSuccess : kExitFiguresFailed;
   });
 }

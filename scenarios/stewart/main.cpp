@@ -9,6 +9,7 @@
 // stop, 4 figures failed (results kept), 130 / 143 interrupted.
 
 #include "scenarios/common/cli.hpp"
+#include "scenarios/common/scenario_options.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/output.hpp"
 #include "scenarios/common/plots.hpp"
@@ -26,43 +27,30 @@ int main(int argc, char** argv) {
   using namespace fbsim::scenario;
   return guardedMain("stewart", [&]() -> int {
     CLI::App app{"Stewart platform (paper 002): TCAC vs AC in Bullet, closed kinematic chain"};
-    std::string config_file, out_dir = "out/stewart";
-    std::vector<std::string> settings;
+    ScenarioOptions opt;
+    opt.out_dir = "out/stewart";
     std::vector<std::string> runs, gain_sets;
-    std::optional<double> t_end;  // every given value goes to the config, whose validate() refuses 0, -1, -0, nan
-    bool print_config = false, plots = false, quiet = false, keep_failed = false, strict = false;
-    fbsim::engine::RenderOptions render;
-    app.add_option("--config", config_file, "JSON file overriding the defaults (keys as in --print-config)")
-        ->check(CLI::ExistingFile);
-    app.add_option("--set", settings,
-                   "override one key, e.g. --set erp=0.5 --set tcac.alpha=0.7 "
-                   "--set gain_set_overrides.scaled.tcac.L_D=2e4");
-    app.add_option("--out", out_dir,
-                   "output folder: new, empty, or one fbsim wrote (replaced only when every run succeeds; "
-                   "anything else is refused)");
-    app.add_option("--t-end", t_end, "simulated time per run [s] (default from config: 5)");
+    bool keep_failed = false, strict = false;
+    addScenarioOptions(app, opt, "erp=0.5 --set tcac.alpha=0.7 --set gain_set_overrides.scaled.tcac.L_D=2e4",
+                       "simulated time per run [s] (default from config: 5)");
     app.add_option("--run", runs, "runs to make in every gain set: tcac, ac, tcac_impulse, ac_impulse (default: all)");
     app.add_option("--gain-set", gain_sets,
                    "gain sets to run, names from gain_set_overrides (default: table1 scaled)");
-    app.add_flag("--print-config", print_config, "print the resolved config as JSON and exit");
-    app.add_flag("--plots", plots, "draw the figures (scripts/plot.py) into <out>/figures");
-    app.add_flag("--quiet", quiet, "no progress line");
     app.add_flag("--strict", strict, "exit with status 3 when a run was stopped (diverged, left the workspace)");
     app.add_flag("--keep-failed", keep_failed, "if a run fails, keep what it wrote in <out>.failed for diagnosis");
-    addRenderOptions(app, render);
     if (const auto rc = parseCommandLine(app, argc, argv)) return *rc;
 
-    Json config_json = resolveStewartConfig(config_file, settings);
-    if (t_end) config_json["t_end"] = *t_end;
+    Json config_json = resolveStewartConfig(opt.config_file, opt.settings);
+    if (opt.t_end) config_json["t_end"] = *opt.t_end;
     if (!runs.empty()) config_json["runs"] = runs;
     if (!gain_sets.empty()) config_json["gain_sets"] = gain_sets;
     const StewartScenarioConfig config = stewartConfigFromJson(config_json);
-    if (print_config) {
+    if (opt.print_config) {
       std::cout << toJson(config).dump(2) << "\n";
       return 0;
     }
 
-    StagedDirectory staging(out_dir, "stewart");  // refuses an unusable --out before the run
+    StagedDirectory staging(opt.out_dir, "stewart");  // refuses an unusable --out before the run
     staging.keepOnFailure(keep_failed);
     const auto result = runStewartScenario(
         config, staging.path(),
@@ -70,9 +58,9 @@ int main(int argc, char** argv) {
           // Frames per run in <frames>/<set>_<run> (one folder level, like the video name).
           std::string flat = run;
           std::replace(flat.begin(), flat.end(), '/', '_');
-          return makeRunRecorder(render, flat, config.camera);
+          return makeRunRecorder(opt.render, flat, config.camera);
         },
-        !quiet);
+        !opt.quiet);
     std::fputs(formatStewartReport(result).c_str(), stdout);
     int stopped_runs = 0;
     for (const auto& r : result.runs) {
@@ -85,7 +73,7 @@ int main(int argc, char** argv) {
     for (const auto& [name, t] : result.timing.items())
       std::printf("%-20s %ld steps, %.0f steps/s (timing.json)\n", name.c_str(), t["steps"].get<long>(),
                   t["steps_per_second"].get<double>());
-    const bool figures_ok = !plots || drawFiguresOrWarn("stewart", "stewart", staging.path());
+    const bool figures_ok = !opt.plots || drawFiguresOrWarn("stewart", "stewart", staging.path());
     staging.commit();
     std::printf("outputs in %s\n", staging.destination().c_str());
     std::fflush(stdout);
