@@ -61,6 +61,36 @@ function(fbsim_add_failure_test name regex)
            -P ${CMAKE_SOURCE_DIR}/cmake/expect_failure.cmake)
 endfunction()
 
+# A scenario: its run library (linked by the tests too) and its binary.
+#   fbsim_add_scenario(NAME LIBRARY lib SOURCES run.cpp ...)
+function(fbsim_add_scenario name)
+  cmake_parse_arguments(S "" "LIBRARY" "SOURCES" ${ARGN})
+  add_library(${S_LIBRARY} STATIC ${S_SOURCES})
+  target_link_libraries(${S_LIBRARY} PUBLIC fbsim_scenario)
+  target_compile_definitions(${S_LIBRARY} PUBLIC FBSIM_ASSETS_DIR="${FBSIM_ASSETS_DIR}")
+  fbsim_target_warnings(${S_LIBRARY})
+  # Tests link every scenario library listed here.
+  set_property(GLOBAL APPEND PROPERTY FBSIM_SCENARIO_LIBRARIES ${S_LIBRARY})
+  add_executable(${name} main.cpp)
+  target_link_libraries(${name} PRIVATE ${S_LIBRARY})
+  fbsim_target_warnings(${name})
+endfunction()
+
+# Determinism: two runs of one config (the command's arguments after ARGS) write the same
+# bytes in every file but timing.json, and at least MIN_FILES files.
+#   fbsim_add_determinism_test(NAME binary WORK dir MIN_FILES n ARGS ...)
+function(fbsim_add_determinism_test name)
+  cmake_parse_arguments(D "" "WORK;MIN_FILES" "ARGS" ${ARGN})
+  foreach(_run a b)
+    add_test(NAME ${name}_determinism_${_run} COMMAND ${name} ${D_ARGS} --out ${D_WORK}/determinism_${_run})
+    set_tests_properties(${name}_determinism_${_run} PROPERTIES FIXTURES_SETUP ${name}_determinism)
+  endforeach()
+  add_test(NAME ${name}_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${D_WORK}/determinism_a
+    -DFBSIM_B=${D_WORK}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=${D_MIN_FILES}
+    -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
+  set_tests_properties(${name}_determinism PROPERTIES FIXTURES_REQUIRED ${name}_determinism)
+endfunction()
+
 set(FBSIM_ASSETS_DIR "${CMAKE_SOURCE_DIR}/assets")
 set(FBSIM_SCRIPTS_DIR "${CMAKE_SOURCE_DIR}/scripts")
 

@@ -84,14 +84,7 @@ fbsim_add_failure_test(arm2_delay_rejects_prismatic_joint
   $<TARGET_FILE:arm2_delay> --t-end 0.01 --set plant.urdf=${ARM2_SMOKE_OUT}/arm2_prismatic_joint2.urdf
   --out ${ARM2_SMOKE_OUT}/bad_numbers)
 # Determinism: two runs of one config write the same bytes in every file.
-foreach(_run a b)
-  add_test(NAME arm2_delay_determinism_${_run} COMMAND arm2_delay --t-end 1.2 --out ${ARM2_SMOKE_OUT}/determinism_${_run})
-  set_tests_properties(arm2_delay_determinism_${_run} PROPERTIES FIXTURES_SETUP arm2_delay_determinism)
-endforeach()
-add_test(NAME arm2_delay_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${ARM2_SMOKE_OUT}/determinism_a
-  -DFBSIM_B=${ARM2_SMOKE_OUT}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=8
-  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
-set_tests_properties(arm2_delay_determinism PROPERTIES FIXTURES_REQUIRED arm2_delay_determinism)
+fbsim_add_determinism_test(arm2_delay WORK ${ARM2_SMOKE_OUT} MIN_FILES 8 ARGS --t-end 1.2)
 # --video with the ffmpeg of scripts/packages.txt: the MP4 decodes to the frames written.
 add_test(NAME arm2_delay_video COMMAND arm2_delay --case h0.5_X02 --t-end 0.3 --fps 20 --size 320x240
          --frames ${ARM2_SMOKE_OUT}/video_frames --video ${ARM2_SMOKE_OUT}/video/arm2.mp4 --out ${ARM2_SMOKE_OUT}/video_run)

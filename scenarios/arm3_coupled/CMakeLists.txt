@@ -1,15 +1,6 @@
 # Paper 001: the 3-DOF arm under input and structural coupled uncertainties, NNAC with
 # coupling-uncertainty compensation against NNAC without it and conventional AC.
-add_library(fbsim_arm3_scenario STATIC arm3_coupled_run.cpp)
-target_link_libraries(fbsim_arm3_scenario PUBLIC fbsim_scenario)
-target_compile_definitions(fbsim_arm3_scenario PUBLIC FBSIM_ASSETS_DIR="${FBSIM_ASSETS_DIR}")
-fbsim_target_warnings(fbsim_arm3_scenario)
-# Tests link every scenario library listed here (tests/test_arm3_scenario.cpp uses it).
-set_property(GLOBAL APPEND PROPERTY FBSIM_SCENARIO_LIBRARIES fbsim_arm3_scenario)
-
-add_executable(arm3_coupled main.cpp)
-target_link_libraries(arm3_coupled PRIVATE fbsim_arm3_scenario)
-fbsim_target_warnings(arm3_coupled)
+fbsim_add_scenario(arm3_coupled LIBRARY fbsim_arm3_scenario SOURCES arm3_coupled_run.cpp)
 
 # Smoke tests: a short run of all three controllers writes every output; --help and
 # --print-config work; bad input is refused with a message naming the problem, and a run
@@ -81,14 +72,7 @@ fbsim_add_failure_test(arm3_coupled_rejects_prismatic_joint
   "arm3_coupled: error: .*arm3_prismatic_joint1\\.urdf: joint 'joint1' is prismatic, not revolute \\(arm3_coupled simulates the planar arm of \\(51\\): three revolute joints"
   $<TARGET_FILE:arm3_coupled> --t-end 1.5 --quiet --set simulation.urdf=${smoke}/arm3_prismatic_joint1.urdf --out ${smoke}/bad)
 # Determinism: two runs of one config write the same bytes in every file.
-foreach(_run a b)
-  add_test(NAME arm3_coupled_determinism_${_run} COMMAND arm3_coupled --t-end 1.2 --quiet --out ${smoke}/determinism_${_run})
-  set_tests_properties(arm3_coupled_determinism_${_run} PROPERTIES FIXTURES_SETUP arm3_coupled_determinism)
-endforeach()
-add_test(NAME arm3_coupled_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smoke}/determinism_a
-  -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=8
-  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
-set_tests_properties(arm3_coupled_determinism PROPERTIES FIXTURES_REQUIRED arm3_coupled_determinism)
+fbsim_add_determinism_test(arm3_coupled WORK ${smoke} MIN_FILES 8 ARGS --t-end 1.2 --quiet)
 
 # --t-end from the command line is checked like the config value (not silently ignored).
 foreach(_v nan 0 -0 -1)

@@ -1,14 +1,5 @@
 # Paper 002: the Stewart platform under TCAC and the AC baseline (scripts/run.sh's main job).
-add_library(fbsim_stewart_scenario STATIC stewart_config.cpp stewart_recovery.cpp stewart_run.cpp)
-target_link_libraries(fbsim_stewart_scenario PUBLIC fbsim_scenario)
-target_compile_definitions(fbsim_stewart_scenario PUBLIC FBSIM_ASSETS_DIR="${FBSIM_ASSETS_DIR}")
-fbsim_target_warnings(fbsim_stewart_scenario)
-# Tests link every scenario library listed here.
-set_property(GLOBAL APPEND PROPERTY FBSIM_SCENARIO_LIBRARIES fbsim_stewart_scenario)
-
-add_executable(stewart main.cpp)
-target_link_libraries(stewart PRIVATE fbsim_stewart_scenario)
-fbsim_target_warnings(stewart)
+fbsim_add_scenario(stewart LIBRARY fbsim_stewart_scenario SOURCES stewart_config.cpp stewart_recovery.cpp stewart_run.cpp)
 
 set(smoke ${CMAKE_CURRENT_BINARY_DIR}/smoke)
 add_test(NAME stewart_smoke COMMAND stewart --t-end 0.05 --out ${smoke}/run)
@@ -50,15 +41,7 @@ fbsim_add_failure_test(stewart_rejects_tiny_dt "stewart: error: config: 't_end' 
 fbsim_add_failure_test(stewart_rejects_impulse_before_its_start "stewart: error: config: 'impulse.t_off' must be later than impulse.t_on"
   $<TARGET_FILE:stewart> --set impulse.t_off=0.3 --out ${smoke}/bad)
 # Determinism: two runs of one config write the same bytes in every file but timing.json.
-foreach(_run a b)
-  add_test(NAME stewart_determinism_${_run} COMMAND stewart --gain-set scaled --t-end 0.45 --set model_check.t_end=0.6
-           --quiet --out ${smoke}/determinism_${_run})
-  set_tests_properties(stewart_determinism_${_run} PROPERTIES FIXTURES_SETUP stewart_determinism)
-endforeach()
-add_test(NAME stewart_determinism COMMAND ${CMAKE_COMMAND} -DFBSIM_A=${smoke}/determinism_a
-  -DFBSIM_B=${smoke}/determinism_b -DFBSIM_IGNORE=timing.json -DFBSIM_MIN_FILES=12
-  -P ${CMAKE_SOURCE_DIR}/tests/compare_output_trees.cmake)
-set_tests_properties(stewart_determinism PROPERTIES FIXTURES_REQUIRED stewart_determinism)
+fbsim_add_determinism_test(stewart WORK ${smoke} MIN_FILES 12 ARGS --gain-set scaled --t-end 0.45 --set model_check.t_end=0.6 --quiet)
 
 # --t-end from the command line is checked like the config value (not silently ignored).
 foreach(_v nan 0 -0 -1)
