@@ -336,30 +336,18 @@ void recordActuatorStatistics(const StewartControllerOutput& out, double t, Stew
 StewartLawGains lawGainsOf(const TcacParams& params) {
   params.validate();
   StewartLawGains g;
+  static_cast<TcacParams&>(g) = params;
   g.structure = StewartLawStructure::kTcac;
-  g.L_P1 = params.L_P1;
-  g.L_P2 = params.L_P2;
-  g.L_D = params.L_D;
-  g.K_P1 = params.K_P1;
-  g.K_P2 = params.K_P2;
-  g.K_D = params.K_D;
-  g.alpha = params.alpha;
-  g.adaptation = params.adaptation;
-  g.actuator = params.actuator;
   return g;
 }
 
 StewartLawGains lawGainsOf(const AcParams& params) {
   params.validate();
-  StewartLawGains g;
+  StewartLawGains g;  // K_P1 = K_P2 = K_D = I (TcacParams' defaults)
   g.structure = StewartLawStructure::kAc;
   g.L_P1 = params.L_P;
   g.L_P2.setZero();
   g.L_D = params.L_D;
-  g.K_P1.setOnes();
-  g.K_P2.setOnes();
-  g.K_D.setOnes();
-  g.alpha = 1.0;
   g.adaptation = params.adaptation;
   g.actuator = params.actuator;
   return g;

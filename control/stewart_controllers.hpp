@@ -265,20 +265,12 @@ enum class StewartLawStructure {
   kAc,    ///< (22): one proportional term L_P Tanh(dq), L_D Tanh(q'); (20) with K_P1 = I
 };
 
-/// The gains of one law in the form of (17). AC (22) is (17) with L_P1 = L_P, K_P1 = I,
-/// K_D = I and no L_P2 term (Remark 4's reduction, which (20) also uses for AC): the
-/// structure says which terms exist, as structureOf() does for NNAC.
-struct StewartLawGains {
+/// The gains of one law in the form of (17): TcacParams' fields, read by the structure.
+/// AC (22) is (17) with L_P1 = L_P, K_P1 = I, K_D = I and no L_P2 term (Remark 4's
+/// reduction, which (20) also uses for AC; L_P2 = 0, K_P2 and alpha unused): the structure
+/// says which terms exist, as structureOf() does for NNAC.
+struct StewartLawGains : TcacParams {
   StewartLawStructure structure = StewartLawStructure::kTcac;
-  StewartVector6 L_P1 = StewartVector6::Zero();  ///< TCAC L_P1; AC L_P [N]
-  StewartVector6 L_P2 = StewartVector6::Zero();  ///< TCAC L_P2; AC: no such term (0) [N]
-  StewartVector6 L_D = StewartVector6::Zero();   ///< [N]
-  StewartVector6 K_P1 = StewartVector6::Ones();  ///< TCAC K_P1; AC I
-  StewartVector6 K_P2 = StewartVector6::Ones();  ///< TCAC K_P2; AC unused
-  StewartVector6 K_D = StewartVector6::Ones();   ///< TCAC K_D; AC I
-  double alpha = 1.0;                            ///< TCAC alpha; AC unused
-  StewartAdaptiveLawParams adaptation;
-  StewartActuatorParams actuator;
 };
 
 /// The one place that maps a paper's parameter set to the law's terms.
