@@ -15,5 +15,5 @@ fbsim_target_warnings(fbsim_parsers)
 
 file(GLOB FBSIM_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(fbsim_control STATIC ${FBSIM_CONTROL_SOURCES})
-target_link_libraries(fbsim_control PUBLIC fbsim_model nlohmann_json::nlohmann_json)
+target_link_libraries(fbsim_control PUBLIC fbsim_model)
 fbsim_target_warnings(fbsim_control)

@@ -5,13 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
 #include <Eigen/LU>
-#include <nlohmann/json.hpp>
 
 namespace fbsim::control {
 
@@ -29,48 +27,6 @@ void checkDesired(const StewartDesiredMotion& d, const std::string& name) {
   checkFiniteEntries(d.q, w + ": " + name + " q");
   checkFiniteEntries(d.qdot, w + ": " + name + " qdot");
   checkFiniteEntries(d.qddot, w + ": " + name + " qddot");
-}
-
-// ---- JSON helpers (same behaviour as those of stewart_controllers.cpp) ----------------
-
-void rejectUnknownKeys(const nlohmann::json& j, const char* owner,
-                       std::initializer_list<const char*> known) {
-  if (!j.is_object()) {
-    throw std::invalid_argument(std::string(owner) + ": expected a JSON object, got " +
-                                std::string(j.type_name()));
-  }
-  for (const auto& item : j.items()) {
-    const bool ok = std::any_of(known.begin(), known.end(),
-                                [&](const char* k) { return item.key() == k; });
-    if (!ok) {
-      throw std::invalid_argument(std::string(owner) + ": unknown key '" + item.key() + "'");
-    }
-  }
-}
-
-void readDiagonal6(const nlohmann::json& j, const char* owner, const char* key, StewartVector6& out) {
-  if (!j.contains(key)) {
-    return;
-  }
-  const nlohmann::json& v = j.at(key);
-  if (v.is_number()) {
-    out.setConstant(v.get<double>());
-    return;
-  }
-  if (!v.is_array() || v.size() != 6) {
-    throw std::invalid_argument(std::string(owner) + ": '" + key + "' must be a number or an array of 6 numbers");
-  }
-  for (int i = 0; i < 6; ++i) {
-    out[i] = v.at(static_cast<std::size_t>(i)).get<double>();
-  }
-}
-
-nlohmann::json vector6ToJson(const StewartVector6& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i) {
-    a.push_back(v[i]);
-  }
-  return a;
 }
 
 }  // namespace
@@ -191,28 +147,6 @@ void StewartComputedTorqueController::advance(double dt) {
   // The law has no internal dynamics: the step only counts (saturation, steps).
   recordActuatorStatistics(out_, t_, state_);
   have_output_ = false;
-}
-
-// ---- JSON ----------------------------------------------------------------------------------
-
-void to_json(nlohmann::json& j, const StewartComputedTorqueParams& p) {
-  j = nlohmann::json{{"K_P", vector6ToJson(p.K_P)},
-                     {"K_D", vector6ToJson(p.K_D)},
-                     {"actuator", p.actuator},
-                     {"gravity", p.gravity}};
-}
-
-void from_json(const nlohmann::json& j, StewartComputedTorqueParams& p) {
-  rejectUnknownKeys(j, kParamsOwner, {"K_P", "K_D", "actuator", "gravity"});
-  readDiagonal6(j, kParamsOwner, "K_P", p.K_P);
-  readDiagonal6(j, kParamsOwner, "K_D", p.K_D);
-  if (j.contains("actuator")) {
-    from_json(j.at("actuator"), p.actuator);
-  }
-  if (j.contains("gravity")) {
-    p.gravity = j.at("gravity").get<double>();
-  }
-  p.validate();
 }
 
 }  // namespace fbsim::control

@@ -60,8 +60,6 @@
 
 #include <functional>
 
-#include <nlohmann/json_fwd.hpp>
-
 #include "control/stewart_controllers.hpp"
 #include "control/model/stewart_dynamics.hpp"
 #include "control/model/stewart_geometry.hpp"
@@ -179,14 +177,5 @@ class StewartComputedTorqueController {
 };
 
 static_assert(Controller<StewartComputedTorqueController>);
-
-// ---- JSON (nlohmann), as TcacParams: to_json writes every field; from_json overrides only
-// the keys present ("K_P", "K_D": a number s -> s I or an array of 6; "actuator": an object
-// as StewartActuatorParams; "gravity": a number), rejects unknown keys naming them, and
-// validates the result.
-// @throws std::invalid_argument (unknown key, wrong length, invalid value) or
-//         nlohmann::json::exception (wrong JSON type).
-void to_json(nlohmann::json& j, const StewartComputedTorqueParams& p);
-void from_json(const nlohmann::json& j, StewartComputedTorqueParams& p);
 
 }  // namespace fbsim::control

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,7 +11,6 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <nlohmann/json.hpp>
 
 #include "control/saturation_functions.hpp"
 
@@ -74,59 +72,6 @@ void resetState(const StewartAdaptiveLawParams& adaptation, StewartControllerSta
   state.phihat_raw = adaptation.phihat0;
   state.phihat_raw_min = adaptation.phihat0;
   state.phihat_raw_max = adaptation.phihat0;
-}
-
-// ---- JSON helpers ---------------------------------------------------------------------
-
-void rejectUnknownKeys(const nlohmann::json& j, const char* owner,
-                       std::initializer_list<const char*> known) {
-  if (!j.is_object()) {
-    throw std::invalid_argument(std::string(owner) + ": expected a JSON object, got " +
-                                std::string(j.type_name()));
-  }
-  for (const auto& item : j.items()) {
-    const bool ok = std::any_of(known.begin(), known.end(),
-                                [&](const char* k) { return item.key() == k; });
-    if (!ok) {
-      throw std::invalid_argument(std::string(owner) + ": unknown key '" + item.key() + "'");
-    }
-  }
-}
-
-template <int N>
-void readDiagonal(const nlohmann::json& j, const char* owner, const char* key,
-                  Eigen::Matrix<double, N, 1>& out) {
-  if (!j.contains(key)) {
-    return;
-  }
-  const nlohmann::json& v = j.at(key);
-  if (v.is_number()) {
-    out.setConstant(v.get<double>());
-    return;
-  }
-  if (!v.is_array() || v.size() != static_cast<std::size_t>(N)) {
-    throw std::invalid_argument(std::string(owner) + ": '" + key + "' must be a number or an array of " +
-                                std::to_string(N) + " numbers");
-  }
-  for (int i = 0; i < N; ++i) {
-    out[i] = v.at(static_cast<std::size_t>(i)).get<double>();
-  }
-}
-
-template <int N>
-nlohmann::json vectorToJson(const Eigen::Matrix<double, N, 1>& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < N; ++i) {
-    a.push_back(v[i]);
-  }
-  return a;
-}
-
-template <typename T>
-void readScalar(const nlohmann::json& j, const char* key, T& out) {
-  if (j.contains(key)) {
-    out = j.at(key).get<T>();
-  }
 }
 
 }  // namespace
@@ -421,95 +366,6 @@ void StewartAdaptiveController::advance(double dt) {
   recordActuatorStatistics(out_, t_, state_);
   advanceAdaptation(t_, dt, gains_.adaptation, state_, out_);
   have_output_ = false;
-}
-
-// ---- JSON ------------------------------------------------------------------------------------
-
-void to_json(nlohmann::json& j, const StewartAdaptiveLawParams& p) {
-  j = nlohmann::json{{"Gamma", vectorToJson<3>(p.Gamma)},
-                     {"eps", p.eps},
-                     {"phi_lo", vectorToJson<3>(p.phi_lo)},
-                     {"phi_hi", vectorToJson<3>(p.phi_hi)},
-                     {"phihat0", vectorToJson<3>(p.phihat0)}};
-}
-
-void from_json(const nlohmann::json& j, StewartAdaptiveLawParams& p) {
-  const char* owner = "StewartAdaptiveLawParams";
-  rejectUnknownKeys(j, owner, {"Gamma", "eps", "phi_lo", "phi_hi", "phihat0"});
-  readDiagonal<3>(j, owner, "Gamma", p.Gamma);
-  readScalar(j, "eps", p.eps);
-  readDiagonal<3>(j, owner, "phi_lo", p.phi_lo);
-  readDiagonal<3>(j, owner, "phi_hi", p.phi_hi);
-  if (j.contains("phihat0")) {
-    readDiagonal<3>(j, owner, "phihat0", p.phihat0);
-  } else if (j.contains("phi_lo")) {
-    p.phihat0 = p.phi_lo;  // section 4's rule phihat(0) = phi_lo, kept when only phi_lo is overridden
-  }
-  p.validate(owner);
-}
-
-void to_json(nlohmann::json& j, const StewartActuatorParams& p) {
-  j = nlohmann::json{{"tau_max", p.tau_max},
-                     {"max_condition_number", p.max_condition_number},
-                     {"saturate", p.saturate}};
-}
-
-void from_json(const nlohmann::json& j, StewartActuatorParams& p) {
-  const char* owner = "StewartActuatorParams";
-  rejectUnknownKeys(j, owner, {"tau_max", "max_condition_number", "saturate"});
-  readScalar(j, "tau_max", p.tau_max);
-  readScalar(j, "max_condition_number", p.max_condition_number);
-  readScalar(j, "saturate", p.saturate);
-  p.validate(owner);
-}
-
-void to_json(nlohmann::json& j, const TcacParams& p) {
-  j = nlohmann::json{{"L_P1", vectorToJson<6>(p.L_P1)}, {"L_P2", vectorToJson<6>(p.L_P2)},
-                     {"L_D", vectorToJson<6>(p.L_D)},   {"K_P1", vectorToJson<6>(p.K_P1)},
-                     {"K_P2", vectorToJson<6>(p.K_P2)}, {"K_D", vectorToJson<6>(p.K_D)},
-                     {"alpha", p.alpha},                {"adaptation", p.adaptation},
-                     {"actuator", p.actuator}};
-}
-
-void from_json(const nlohmann::json& j, TcacParams& p) {
-  const char* owner = "TcacParams";
-  rejectUnknownKeys(j, owner,
-                    {"L_P1", "L_P2", "L_D", "K_P1", "K_P2", "K_D", "alpha", "adaptation", "actuator"});
-  readDiagonal<6>(j, owner, "L_P1", p.L_P1);
-  readDiagonal<6>(j, owner, "L_P2", p.L_P2);
-  readDiagonal<6>(j, owner, "L_D", p.L_D);
-  readDiagonal<6>(j, owner, "K_P1", p.K_P1);
-  readDiagonal<6>(j, owner, "K_P2", p.K_P2);
-  readDiagonal<6>(j, owner, "K_D", p.K_D);
-  readScalar(j, "alpha", p.alpha);
-  if (j.contains("adaptation")) {
-    from_json(j.at("adaptation"), p.adaptation);
-  }
-  if (j.contains("actuator")) {
-    from_json(j.at("actuator"), p.actuator);
-  }
-  p.validate();
-}
-
-void to_json(nlohmann::json& j, const AcParams& p) {
-  j = nlohmann::json{{"L_P", vectorToJson<6>(p.L_P)},
-                     {"L_D", vectorToJson<6>(p.L_D)},
-                     {"adaptation", p.adaptation},
-                     {"actuator", p.actuator}};
-}
-
-void from_json(const nlohmann::json& j, AcParams& p) {
-  const char* owner = "AcParams";
-  rejectUnknownKeys(j, owner, {"L_P", "L_D", "adaptation", "actuator"});
-  readDiagonal<6>(j, owner, "L_P", p.L_P);
-  readDiagonal<6>(j, owner, "L_D", p.L_D);
-  if (j.contains("adaptation")) {
-    from_json(j.at("adaptation"), p.adaptation);
-  }
-  if (j.contains("actuator")) {
-    from_json(j.at("actuator"), p.actuator);
-  }
-  p.validate();
 }
 
 }  // namespace fbsim::control

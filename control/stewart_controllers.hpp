@@ -67,7 +67,6 @@
 #include <limits>
 
 #include <Eigen/Core>
-#include <nlohmann/json_fwd.hpp>
 
 #include "control/controller.hpp"
 #include "control/model/serialize.hpp"
@@ -393,23 +392,5 @@ struct Theorem1Conditions {
 };
 /// @throws std::invalid_argument if m_bar is not finite and > 0.
 Theorem1Conditions evaluateTheorem1Conditions(const TcacParams& params, double m_bar);
-
-// ---- JSON (nlohmann), the parameters' own adapter (kept for its tests; the scenarios read
-// and write these structs through serialize() above and scenarios/common/config_archive.hpp,
-// with the same keys and rules): to_json writes every field; from_json overrides only the keys
-// present (so {"alpha": 0.7} keeps the other Table 1 defaults), accepts a gain diagonal as
-// a number (s -> s I) or an array of 6 (Gamma: number or array of 3), rejects unknown keys,
-// and validates the result. Keys are the field names above. If "phi_lo" is given and
-// "phihat0" is not, phihat0 is set to the new phi_lo (section 4's rule phihat(0) = phi_lo).
-// @throws std::invalid_argument (unknown key, wrong length, invalid value) or
-//         nlohmann::json::exception (wrong JSON type).
-void to_json(nlohmann::json& j, const StewartAdaptiveLawParams& p);
-void from_json(const nlohmann::json& j, StewartAdaptiveLawParams& p);
-void to_json(nlohmann::json& j, const StewartActuatorParams& p);
-void from_json(const nlohmann::json& j, StewartActuatorParams& p);
-void to_json(nlohmann::json& j, const TcacParams& p);
-void from_json(const nlohmann::json& j, TcacParams& p);
-void to_json(nlohmann::json& j, const AcParams& p);
-void from_json(const nlohmann::json& j, AcParams& p);
 
 }  // namespace fbsim::control

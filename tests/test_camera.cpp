@@ -1,9 +1,9 @@
-// Camera: view and projection against the pinhole model worked by hand, framing, JSON.
+// Camera: view and projection against the pinhole model worked by hand, framing, the config keys.
 
 #include "engine/render/camera.hpp"
+#include "scenarios/common/config_archive.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -63,29 +63,37 @@ TEST(Camera, FramingSeesEveryCornerOfTheBox) {
   EXPECT_THROW((void)computeCameraFraming(box, Eigen::Vector3d(0, 0, 1)), std::invalid_argument);  // along up
 }
 
-TEST(Camera, JsonRoundTripAndPartialConfig) {
+TEST(Camera, ConfigRoundTripAndPartialConfig) {
   Camera c;
   c.p_WC = {1, 2, 3};
   c.fov_y_deg = 30.0;
   c.width = 800;
   c.height = 600;
-  const nlohmann::json j = c;
-  const Camera back = j.get<Camera>();
+  const scenario::Json j = scenario::toConfigJson(c);
+  Camera back;
+  scenario::readConfig(j, back, "test");
   EXPECT_EQ(back.p_WC, c.p_WC);
   EXPECT_EQ(back.p_WT, c.p_WT);
   EXPECT_EQ(back.fov_y_deg, 30.0);
   EXPECT_EQ(back.width, 800);
   EXPECT_EQ(back.height, 600);
   // Only some keys: the rest keep the defaults.
-  const Camera partial = nlohmann::json::parse(R"({"position": [4, 0, 1]})").get<Camera>();
+  Camera partial;
+  scenario::readConfig(scenario::Json::parse(R"({"position": [4, 0, 1]})"), partial, "test");
   EXPECT_EQ(partial.p_WC, Eigen::Vector3d(4, 0, 1));
   EXPECT_EQ(partial.p_WT, Camera{}.p_WT);
   EXPECT_EQ(partial.width, Camera{}.width);
 }
 
-std::string jsonError(const char* text) {
+// The message of reading `text` onto the default camera and checking it: a ConfigError for
+// a key or a type, validateCamera's std::invalid_argument for a value.
+std::string configError(const char* text) {
   try {
-    (void)nlohmann::json::parse(text).get<Camera>();
+    Camera c;
+    scenario::readConfig(scenario::Json::parse(text), c, "camera");
+    validateCamera(c);
+  } catch (const scenario::ConfigError& e) {
+    return e.what();
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -93,15 +101,15 @@ std::string jsonError(const char* text) {
 }
 
 TEST(Camera, BadConfigNamesTheField) {
-  EXPECT_NE(jsonError(R"({"fov": 40})").find("unknown key 'fov'"), std::string::npos);
-  EXPECT_NE(jsonError(R"({"fov_y_deg": 180})").find("fov_y_deg"), std::string::npos);
-  EXPECT_NE(jsonError(R"({"width": 0})").find("image size"), std::string::npos);
-  EXPECT_NE(jsonError(R"({"width": 64.5})").find("'width' must be an integer"), std::string::npos);
-  EXPECT_NE(jsonError(R"({"position": [1, 2]})").find("'position' must be an array of 3"), std::string::npos);
-  EXPECT_NE(jsonError(R"({"position": [0, 0, 0.5]})").find("coincide"), std::string::npos);  // = default target
-  EXPECT_NE(jsonError(R"({"position": [0, 0, 5]})").find("parallel"), std::string::npos);    // straight down, z up
-  EXPECT_NE(jsonError(R"({"near": 0})").find("near"), std::string::npos);
-  EXPECT_NE(jsonError("[1, 2]").find("JSON object"), std::string::npos);
+  EXPECT_NE(configError(R"({"fov": 40})").find("unknown key 'fov'"), std::string::npos);
+  EXPECT_NE(configError(R"({"fov_y_deg": 180})").find("fov_y_deg"), std::string::npos);
+  EXPECT_NE(configError(R"({"width": 0})").find("image size"), std::string::npos);
+  EXPECT_NE(configError(R"({"width": 64.5})").find("'width' must be an integer"), std::string::npos);
+  EXPECT_NE(configError(R"({"position": [1, 2]})").find("'position' must be an array of 3"), std::string::npos);
+  EXPECT_NE(configError(R"({"position": [0, 0, 0.5]})").find("coincide"), std::string::npos);  // = default target
+  EXPECT_NE(configError(R"({"position": [0, 0, 5]})").find("parallel"), std::string::npos);    // straight down, z up
+  EXPECT_NE(configError(R"({"near": 0})").find("near"), std::string::npos);
+  EXPECT_NE(configError("[1, 2]").find("JSON object"), std::string::npos);
 }
 
 }  // namespace

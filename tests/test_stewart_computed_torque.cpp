@@ -4,7 +4,7 @@
 // continuous-time law): with the exact model the error follows e'' + K_D e' + K_P e = 0
 // (compared with the closed-form critically damped solution) and a sinusoid is tracked;
 // with a 10 % error in the platform mass or a leg-part inertia it does not (the check can
-// fail). Saturation per leg, refusal of bad parameters / inputs / singular J_L, JSON.
+// fail). Saturation per leg, refusal of bad parameters / inputs / singular J_L, the config keys.
 #include "control/stewart_computed_torque.hpp"
 
 #include "control/model/stewart_dynamics.hpp"
@@ -12,12 +12,11 @@
 #include "control/model/stewart_kinematics.hpp"
 #include "control/parsers/stewart_geometry_file.hpp"
 #include "controller_step.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "stewart_test_support.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -485,9 +484,13 @@ TEST(StewartComputedTorque, NonFiniteInputsAreRefusedNamingTheField) {
   EXPECT_EQ(ctl.state().steps, 0);
 }
 
-// ---- JSON ---------------------------------------------------------------------------------------
+// ---- config (control/model/serialize.hpp through scenarios/common/config_archive.hpp) ----------
 
-TEST(StewartComputedTorque, JsonRoundTripAndKeyErrors) {
+TEST(StewartComputedTorque, ConfigRoundTripAndKeyErrors) {
+  using fbsim::scenario::ConfigError;
+  using fbsim::scenario::Json;
+  using fbsim::scenario::readConfig;
+  using fbsim::scenario::toConfigJson;
   fc::StewartComputedTorqueParams p;
   p.K_P = vec6(50, 60, 70, 80, 90, 100);
   p.K_D = vec6(14, 15, 16, 17, 18, 19.5);
@@ -495,38 +498,45 @@ TEST(StewartComputedTorque, JsonRoundTripAndKeyErrors) {
   p.actuator.max_condition_number = 1e6;
   p.actuator.saturate = false;
   p.gravity = 9.80665;
-  const nlohmann::json j = p;
+  const Json j = toConfigJson(p);
   for (const char* key : {"K_P", "K_D", "actuator", "gravity"}) EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j.size(), 4u);
-  const auto back = j.get<fc::StewartComputedTorqueParams>();
+  fc::StewartComputedTorqueParams back;
+  readConfig(j, back, "test");
   EXPECT_EQ(back.K_P, p.K_P);
   EXPECT_EQ(back.K_D, p.K_D);
   EXPECT_EQ(back.actuator.tau_max, p.actuator.tau_max);
   EXPECT_EQ(back.actuator.max_condition_number, p.actuator.max_condition_number);
   EXPECT_EQ(back.actuator.saturate, p.actuator.saturate);
   EXPECT_EQ(back.gravity, p.gravity);
-  EXPECT_EQ(nlohmann::json(back), j);
+  EXPECT_EQ(toConfigJson(back), j);
 
   // Only the keys present override; a number is s I.
   fc::StewartComputedTorqueParams q;
-  fc::from_json(nlohmann::json::parse(R"({"K_P": 4.0})"), q);
+  readConfig(Json::parse(R"({"K_P": 4.0})"), q, "test");
   EXPECT_EQ(q.K_P, fc::StewartVector6::Constant(4.0));
   EXPECT_EQ(q.K_D, fc::StewartComputedTorqueParams{}.K_D);
   fc::StewartComputedTorqueParams r;
-  fc::from_json(nlohmann::json::object(), r);
-  EXPECT_EQ(nlohmann::json(r), nlohmann::json(fc::StewartComputedTorqueParams{}));
+  readConfig(Json::object(), r, "test");
+  EXPECT_EQ(toConfigJson(r), toConfigJson(fc::StewartComputedTorqueParams{}));
 
-  const auto refuse = [](const char* text, const std::string& needle) {
+  // Keys and types: a ConfigError naming the dotted key, when read.
+  const auto refuseRead = [](const char* text, const std::string& needle) {
     fc::StewartComputedTorqueParams x;
-    expectThrowWith<std::invalid_argument>([&] { fc::from_json(nlohmann::json::parse(text), x); }, needle);
+    expectThrowWith<ConfigError>([&] { readConfig(Json::parse(text), x, "test"); }, needle);
   };
-  refuse(R"({"K_I": 1.0})", "StewartComputedTorqueParams: unknown key 'K_I'");
-  refuse(R"({"actuator": {"tau_mx": 1.0}})", "StewartActuatorParams: unknown key 'tau_mx'");
-  refuse(R"({"K_D": [1, 2]})", "'K_D' must be a number or an array of 6");
-  refuse(R"({"K_P": -1})", "StewartComputedTorqueParams.K_P[0]");
-  refuse(R"({"gravity": -1})", "StewartComputedTorqueParams.gravity");
-  refuse(R"({"actuator": {"tau_max": 0}})", "tau_max");
-  refuse(R"([1, 2])", "expected a JSON object");
-  fc::StewartComputedTorqueParams x;
-  EXPECT_THROW(fc::from_json(nlohmann::json::parse(R"({"gravity": "down"})"), x), nlohmann::json::exception);
+  refuseRead(R"({"K_I": 1.0})", "test: unknown key 'K_I'");
+  refuseRead(R"({"actuator": {"tau_mx": 1.0}})", "test: unknown key 'actuator.tau_mx'");
+  refuseRead(R"({"K_D": [1, 2]})", "'K_D' must be a number s (for s*I) or an array of 6 numbers");
+  refuseRead(R"([1, 2])", "must be a JSON object");
+  refuseRead(R"({"gravity": "down"})", "'gravity' must be a number");
+  // Values: validate() after reading, naming the field.
+  const auto refuseValue = [](const char* text, const std::string& needle) {
+    fc::StewartComputedTorqueParams x;
+    readConfig(Json::parse(text), x, "test");
+    expectThrowWith<std::invalid_argument>([&] { x.validate(); }, needle);
+  };
+  refuseValue(R"({"K_P": -1})", "StewartComputedTorqueParams.K_P[0]");
+  refuseValue(R"({"gravity": -1})", "StewartComputedTorqueParams.gravity");
+  refuseValue(R"({"actuator": {"tau_max": 0}})", "tau_max");
 }

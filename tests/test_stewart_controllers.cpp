@@ -15,11 +15,11 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "control/saturation_functions.hpp"
 #include "control/stewart_controllers.hpp"
 #include "controller_step.hpp"
+#include "scenarios/common/config_archive.hpp"
 #include "test_support.hpp"
 
 namespace fc = fbsim::control;
@@ -28,6 +28,10 @@ using fc::StewartMatrix6;
 using fc::StewartParamVector;
 using fc::StewartRegressor;
 using fc::StewartVector6;
+using fbsim::scenario::ConfigError;
+using fbsim::scenario::Json;
+using fbsim::scenario::readConfig;
+using fbsim::scenario::toConfigJson;
 
 namespace {
 
@@ -779,23 +783,26 @@ TEST(StewartControllers, ResetRestoresInitialEstimate) {
   EXPECT_EQ(c.state().steps, 0);
 }
 
-// ---- JSON ----------------------------------------------------------------------------------------
+// ---- config (control/model/serialize.hpp through scenarios/common/config_archive.hpp) -----------
 
-TEST(StewartParamsJson, RoundTripAndPartialOverride) {
+TEST(StewartParamsConfig, RoundTripAndPartialOverride) {
   fc::TcacParams p = smallTcac();
   p.K_P1[3] = 2.5;
-  const nlohmann::json j = p;
-  const auto back = j.get<fc::TcacParams>();
+  const Json j = toConfigJson(p);
+  fc::TcacParams back;  // Table 1 defaults, every key overwritten
+  readConfig(j, back, "test");
   EXPECT_EQ(back.L_P1, p.L_P1);
   EXPECT_EQ(back.K_P1, p.K_P1);
   EXPECT_EQ(back.alpha, p.alpha);
   EXPECT_EQ(back.adaptation.Gamma, p.adaptation.Gamma);
   EXPECT_EQ(back.adaptation.phihat0, p.adaptation.phihat0);
   EXPECT_EQ(back.actuator.tau_max, p.actuator.tau_max);
+  EXPECT_EQ(toConfigJson(back), j);
 
   // Partial override on top of the Table 1 defaults; a scalar gain means s * I.
-  const auto over = nlohmann::json::parse(R"({"alpha": 0.7, "L_P1": 2e6,
-      "adaptation": {"Gamma": [1, 2, 3]}, "actuator": {"tau_max": 4e5}})").get<fc::TcacParams>();
+  fc::TcacParams over;
+  readConfig(Json::parse(R"({"alpha": 0.7, "L_P1": 2e6,
+      "adaptation": {"Gamma": [1, 2, 3]}, "actuator": {"tau_max": 4e5}})"), over, "test");
   EXPECT_EQ(over.alpha, 0.7);
   EXPECT_EQ(over.L_P1, StewartVector6::Constant(2e6));
   EXPECT_EQ(over.L_P2, StewartVector6::Constant(1e6));  // untouched default
@@ -804,17 +811,32 @@ TEST(StewartParamsJson, RoundTripAndPartialOverride) {
   EXPECT_EQ(over.actuator.tau_max, 4e5);
 
   // phihat0 follows an overridden phi_lo unless given.
-  const auto lo = nlohmann::json::parse(R"({"adaptation": {"phi_lo": [1100, 70, 40]}})").get<fc::AcParams>();
+  fc::AcParams lo;
+  readConfig(Json::parse(R"({"adaptation": {"phi_lo": [1100, 70, 40]}})"), lo, "test");
   EXPECT_EQ(lo.adaptation.phihat0, StewartParamVector(1100.0, 70.0, 40.0));
   EXPECT_EQ(lo.L_P, StewartVector6::Constant(2e6));
+  fc::AcParams both;
+  readConfig(Json::parse(R"({"adaptation": {"phi_lo": [1100, 70, 40], "phihat0": [1200, 80, 50]}})"), both, "test");
+  EXPECT_EQ(both.adaptation.phihat0, StewartParamVector(1200.0, 80.0, 50.0));
 }
 
-TEST(StewartParamsJson, RejectsBadInput) {
-  auto parse = [](const char* text) { return nlohmann::json::parse(text).get<fc::TcacParams>(); };
-  EXPECT_NE(thrownMessage([&] { parse(R"({"alpah": 0.6})"); }).find("alpah"), std::string::npos);
-  EXPECT_NE(thrownMessage([&] { parse(R"({"L_D": [1, 2, 3]})"); }).find("L_D"), std::string::npos);
-  EXPECT_NE(thrownMessage([&] { parse(R"({"alpha": 1.2})"); }).find("alpha"), std::string::npos);
-  EXPECT_NE(thrownMessage([&] { parse(R"({"adaptation": {"phihat0": [0, 62, 31]}})"); }).find("phihat0"),
+TEST(StewartParamsConfig, RejectsBadInput) {
+  // Keys and types: a ConfigError naming the dotted key, when read.
+  const auto readError = [](const char* text) {
+    fc::TcacParams p;
+    return fbsim::testing::thrownMessage<ConfigError>([&] { readConfig(Json::parse(text), p, "test"); });
+  };
+  EXPECT_NE(readError(R"({"alpah": 0.6})").find("unknown key 'alpah'"), std::string::npos);
+  EXPECT_NE(readError(R"({"adaptation": {"epsilon": 1}})").find("unknown key 'adaptation.epsilon'"), std::string::npos);
+  EXPECT_NE(readError(R"({"L_D": [1, 2, 3]})").find("'L_D' must be a number s (for s*I) or an array of 6 numbers"),
             std::string::npos);
-  EXPECT_THROW(parse(R"({"alpha": "big"})"), nlohmann::json::exception);
+  EXPECT_NE(readError(R"({"alpha": "big"})").find("'alpha' must be a number"), std::string::npos);
+  // Values: the parameters' validate() after reading, naming the field.
+  const auto validateError = [](const char* text) {
+    fc::TcacParams p;
+    readConfig(Json::parse(text), p, "test");
+    return thrownMessage([&] { p.validate(); });
+  };
+  EXPECT_NE(validateError(R"({"alpha": 1.2})").find("alpha"), std::string::npos);
+  EXPECT_NE(validateError(R"({"adaptation": {"phihat0": [0, 62, 31]}})").find("phihat0"), std::string::npos);
 }

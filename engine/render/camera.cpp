@@ -1,12 +1,8 @@
 #include "engine/render/camera.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <numbers>
-#include <string_view>
 #include <stdexcept>
 #include <string>
 
@@ -15,27 +11,6 @@ namespace {
 
 std::string str(const Eigen::Vector3d& v) {
   return "[" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + "]";
-}
-
-Eigen::Vector3d readVector3(const nlohmann::json& j, const char* key) {
-  const nlohmann::json& v = j.at(key);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
-    throw std::invalid_argument(std::string("camera: '") + key + "' must be an array of 3 numbers, got " + v.dump());
-  }
-  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-}
-
-template <typename T>
-T readNumber(const nlohmann::json& j, const char* key) {
-  const nlohmann::json& v = j.at(key);
-  if constexpr (std::is_integral_v<T>) {
-    if (!v.is_number_integer()) {
-      throw std::invalid_argument(std::string("camera: '") + key + "' must be an integer, got " + v.dump());
-    }
-  } else if (!v.is_number()) {
-    throw std::invalid_argument(std::string("camera: '") + key + "' must be a number, got " + v.dump());
-  }
-  return v.get<T>();
 }
 
 }  // namespace
@@ -116,40 +91,6 @@ Camera computeCameraFraming(const Eigen::AlignedBox3d& box_W, const Eigen::Vecto
   camera.z_far = 2.0 * (distance + radius) + 1.0;
   validateCamera(camera);
   return camera;
-}
-
-void to_json(nlohmann::json& j, const Camera& camera) {
-  j = nlohmann::json{{"position", {camera.p_WC.x(), camera.p_WC.y(), camera.p_WC.z()}},
-                     {"target", {camera.p_WT.x(), camera.p_WT.y(), camera.p_WT.z()}},
-                     {"up", {camera.up_W.x(), camera.up_W.y(), camera.up_W.z()}},
-                     {"fov_y_deg", camera.fov_y_deg},
-                     {"width", camera.width},
-                     {"height", camera.height},
-                     {"near", camera.z_near},
-                     {"far", camera.z_far}};
-}
-
-void from_json(const nlohmann::json& j, Camera& camera) {
-  if (!j.is_object()) throw std::invalid_argument("camera: expected a JSON object, got " + j.dump());
-  constexpr std::array<std::string_view, 8> kKeys{"position", "target", "up", "fov_y_deg",
-                                                  "width",    "height", "near", "far"};
-  for (const auto& item : j.items()) {
-    if (std::find(kKeys.begin(), kKeys.end(), item.key()) == kKeys.end()) {
-      throw std::invalid_argument("camera: unknown key '" + item.key() +
-                                  "' (known: position, target, up, fov_y_deg, width, height, near, far)");
-    }
-  }
-  Camera c = camera;
-  if (j.contains("position")) c.p_WC = readVector3(j, "position");
-  if (j.contains("target")) c.p_WT = readVector3(j, "target");
-  if (j.contains("up")) c.up_W = readVector3(j, "up");
-  if (j.contains("fov_y_deg")) c.fov_y_deg = readNumber<double>(j, "fov_y_deg");
-  if (j.contains("width")) c.width = readNumber<int>(j, "width");
-  if (j.contains("height")) c.height = readNumber<int>(j, "height");
-  if (j.contains("near")) c.z_near = readNumber<double>(j, "near");
-  if (j.contains("far")) c.z_far = readNumber<double>(j, "far");
-  validateCamera(c);
-  camera = c;
 }
 
 }  // namespace fbsim::engine

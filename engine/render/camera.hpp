@@ -4,7 +4,6 @@
 #include "control/model/serialize.hpp"
 
 #include <Eigen/Geometry>
-#include <nlohmann/json_fwd.hpp>
 
 namespace fbsim::engine {
 
@@ -58,11 +57,5 @@ void validateCamera(const Camera& camera);
 /// @throws std::invalid_argument if the box is empty or view_dir_W is zero or parallel to base.up_W.
 [[nodiscard]] Camera computeCameraFraming(const Eigen::AlignedBox3d& box_W, const Eigen::Vector3d& view_dir_W,
                                           const Camera& base = Camera{});
-
-/// JSON keys: position [x,y,z], target [x,y,z], up [x,y,z], fov_y_deg, width, height,
-/// near, far. Keys that are absent keep the default; unknown keys are errors.
-void to_json(nlohmann::json& j, const Camera& camera);
-/// @throws std::invalid_argument on unknown keys, wrong types or a camera that fails validateCamera.
-void from_json(const nlohmann::json& j, Camera& camera);
 
 }  // namespace fbsim::engine
