@@ -55,7 +55,7 @@ void BM_Arm2BulletStep(benchmark::State& state) {
   engine::JointLockstep lock(*plant.world, *plant.body,
                              Eigen::VectorXd::Constant(2, std::numeric_limits<double>::infinity()));
   // Gravity compensation at the start keeps the arm near the top for the whole benchmark.
-  const Eigen::VectorXd tau = control::computeArm2Gravity(arm2::toArm2Model(cfg.arm), cfg.plant.payload_mass,
+  const Eigen::VectorXd tau = control::computeArm2Gravity(cfg.arm, cfg.plant.payload_mass,
                                                           Eigen::Vector2d(1.57, 0.0));
   for (auto _ : state) {
     const engine::JointMeasurement m = lock.measure();
@@ -67,7 +67,7 @@ void BM_Arm2BulletStep(benchmark::State& state) {
 
 void BM_Arm2ControllerStep(benchmark::State& state) {
   arm2::Arm2DelayConfig cfg;
-  control::Arm2L2Controller ctrl(arm2::toArm2Model(cfg.arm), arm2::toArm2L2Params(cfg, 2.5));
+  control::Arm2L2Controller ctrl(cfg.arm, arm2::toArm2L2Params(cfg, 2.5));
   const Eigen::Vector2d q(1.6, 0.1), qd(0.2, -0.1);
   double t = 0.0;
   for (auto _ : state) {

@@ -37,6 +37,22 @@ Arm2L2Params validated(const Arm2Model& model, const Arm2L2Params& params) {
 
 }  // namespace
 
+std::string toString(Arm2L2Law law) { return law == Arm2L2Law::Full ? "full" : "pre_feedback"; }
+
+Arm2L2Law parseArm2L2Law(const std::string& name) {
+  if (name == "full") return Arm2L2Law::Full;
+  if (name == "pre_feedback") return Arm2L2Law::PreFeedback;
+  throw std::invalid_argument("must be \"full\" or \"pre_feedback\" (got \"" + name + "\")");
+}
+
+std::string toString(Arm2GradientTheta mode) { return mode == Arm2GradientTheta::Oracle ? "oracle" : "estimate"; }
+
+Arm2GradientTheta parseArm2GradientTheta(const std::string& name) {
+  if (name == "estimate") return Arm2GradientTheta::Estimate;
+  if (name == "oracle") return Arm2GradientTheta::Oracle;
+  throw std::invalid_argument("must be \"estimate\" or \"oracle\" (got \"" + name + "\")");
+}
+
 void validateArm2L2Params(const Arm2L2Params& p) {
   if (!p.q0.allFinite()) throw std::invalid_argument("Arm2L2Params: q0 must be finite");
   requirePositiveDiagonal(p.lambda, "lambda (Lambda)");

@@ -43,11 +43,13 @@
 #include "control/controller.hpp"
 #include "control/model/arm2_model.hpp"
 #include "control/model/delay_line.hpp"
+#include "control/model/serialize.hpp"
 
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <limits>
+#include <string>
 
 namespace fbsim::control {
 
@@ -65,6 +67,15 @@ enum class Arm2GradientTheta {
   Estimate,  ///< certainty equivalence: theta := thetahat(t) (implementable; default)
   Oracle,    ///< the true theta (diagnostic only; needs Arm2L2Params::theta_oracle)
 };
+
+/// The names of the laws in a config: "full", "pre_feedback".
+std::string toString(Arm2L2Law law);
+/// @throws std::invalid_argument for any other name.
+Arm2L2Law parseArm2L2Law(const std::string& name);
+/// The names of the gradient modes in a config: "estimate", "oracle".
+std::string toString(Arm2GradientTheta mode);
+/// @throws std::invalid_argument for any other name.
+Arm2GradientTheta parseArm2GradientTheta(const std::string& name);
 
 /// Parameters of the controller. Sizes are fixed; the diagonal gains are stored as vectors.
 /// The defaults are placeholders; the paper's numbers and the chosen gains live in the
@@ -85,6 +96,29 @@ struct Arm2L2Params {
   double theta_oracle = std::numeric_limits<double>::quiet_NaN();  ///< true m_p, Oracle mode only [kg]
   double thetahat_initial = 0.0;        ///< phi(t) on [-h, 0] for thetahat [kg]               (5.7)
   Eigen::Vector2d qdot_initial{0.0, 0.0}; ///< q'(t) on [-h, 0) (initial function) [rad/s]       (3.4)
+
+  /// The config keys of the law and its gains, in the order they are written
+  /// (control/model/serialize.hpp); a diagonal gain may be one number s for s I. Not
+  /// keys: delay, dt, theta_oracle and qdot_initial, which belong to a run (the delay of
+  /// the case, the plant's step, the true payload, the state before t = 0) and are set by
+  /// whoever runs the controller. The structural conditions (Q positive definite, h full
+  /// rank, Theorem 4.1's gamma): validateArm2L2Params.
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visitEnum("law", law, [](Arm2L2Law v) { return toString(v); },
+                [](const std::string& s) { return parseArm2L2Law(s); });
+    a.visitEnum("gradient_theta", gradient_theta, [](Arm2GradientTheta v) { return toString(v); },
+                [](const std::string& s) { return parseArm2GradientTheta(s); });
+    a.visit("q0", q0, spec::finite());
+    a.visit("lambda", lambda, spec::positiveDiagonal());
+    a.visit("k_d", k_d, spec::positiveDiagonal());
+    a.visit("k_d1", k_d1, spec::positiveDiagonal());
+    a.visit("gamma0", gamma0, spec::positive());
+    a.visit("Q", Q, spec::finite());
+    a.visit("h", h, spec::finite());
+    a.visit("gamma", gamma, spec::positive());
+    a.visit("thetahat_initial", thetahat_initial, spec::finite());
+  }
 };
 
 /// Checks the parameters: Lambda, K_D, K_D1, Gamma0 > 0; Q symmetric positive definite;

@@ -39,7 +39,7 @@ TEST(Arm2Bullet, UrdfCarriesTheConfigDefaults) {
   // Single source: the numbers the controller's model uses (config defaults) are the URDF's.
   const engine::UrdfModel urdf = engine::parseUrdfFile(arm2::resolveAssetPath(arm2::PlantConfig{}.urdf));
   const arm2::Arm2UrdfParameters u = arm2::readArm2UrdfParameters(urdf);
-  const arm2::ArmConfig a;
+  const control::Arm2Model a = arm2::defaultArm2Model();
   // Decimal literals of the same numbers: equal to the last bit or one ulp.
   EXPECT_DOUBLE_EQ(u.arm.m1, a.m1);
   EXPECT_DOUBLE_EQ(u.arm.m2, a.m2);
@@ -56,7 +56,7 @@ TEST(Arm2Bullet, UrdfCarriesTheConfigDefaults) {
 
 TEST(Arm2Bullet, ScenarioRefusesAnArmThatDiffersFromTheUrdf) {
   const engine::UrdfModel urdf = engine::parseUrdfFile(arm2::resolveAssetPath(arm2::PlantConfig{}.urdf));
-  arm2::ArmConfig a;
+  control::Arm2Model a = arm2::defaultArm2Model();
   a.lc1 = 0.4;
   try {
     arm2::checkUrdfMatchesArm(urdf, a);
@@ -71,7 +71,7 @@ class Arm2BulletRandom : public ::testing::Test {
   void SetUp() override {
     cfg.plant.payload_mass = 0.7;  // not the URDF's 0.5: the override must reach Bullet
     plant = arm2::buildArm2Plant(cfg);
-    model = arm2::toArm2Model(cfg.arm);
+    model = cfg.arm;
     // engine::computeForwardDynamics reads q'' as the change of q' over a Bullet step of
     // 1 s, and Bullet clamps joint rates to +-getMaxCoordinateVelocity() (100 rad/s by
     // default) after that step: whenever |q' + q'' * 1 s| > 100 (it reaches ~130 on this

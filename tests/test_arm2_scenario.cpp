@@ -46,7 +46,7 @@ Runs runAll(const Arm2DelayConfig& cfg) {
 
 // 12 s: the slowest run (h = 2.5 s) settles near 7 s; shorter than the default 20 s to keep
 // the test quick (3 x 12000 steps per law).
-Arm2DelayConfig shortConfig(const std::string& law) {
+Arm2DelayConfig shortConfig(control::Arm2L2Law law) {
   Arm2DelayConfig cfg;
   cfg.t_end = 12.0;
   cfg.controller.law = law;
@@ -71,7 +71,7 @@ void expectPaperClaims(const Arm2DelayConfig& cfg, const Runs& runs) {
 }
 
 TEST(Arm2Scenario, FullLawReproducesSectionFive) {
-  const Arm2DelayConfig cfg = shortConfig("full");
+  const Arm2DelayConfig cfg = shortConfig(control::Arm2L2Law::Full);
   const Runs runs = runAll(cfg);
   expectPaperClaims(cfg, runs);
   const Json claims = evaluateArm2Claims(cfg, cfg.cases, runs.results)["claims"];
@@ -82,7 +82,7 @@ TEST(Arm2Scenario, FullLawReproducesSectionFive) {
 
 TEST(Arm2Scenario, PrintedLawWithoutUAlsoConverges) {
   // (5.10) as printed (no u): the pre-feedback alone, K_D1 = 2 K_D.
-  const Arm2DelayConfig cfg = shortConfig("pre_feedback");
+  const Arm2DelayConfig cfg = shortConfig(control::Arm2L2Law::PreFeedback);
   expectPaperClaims(cfg, runAll(cfg));
 }
 
@@ -92,7 +92,7 @@ TEST(Arm2Scenario, EstimateDoesNotConvergeToThePayload) {
   // and Phi(q0) ~ 0 at the upright target. From X0^2 the tip rises by
   // y(q0) - y(X0^2) = (1 + 0.8) - (sin 2 + 0.8 sin 2.5) = 0.41 m, and the undelayed half of
   // (5.6) alone moves thetahat by -(g / (2 Gamma0)) 0.41 = -0.20 kg: a negative estimate.
-  Arm2DelayConfig cfg = shortConfig("full");
+  Arm2DelayConfig cfg = shortConfig(control::Arm2L2Law::Full);
   cfg.cases = {cfg.cases[1]};
   const Arm2CaseResult r = runArm2Case(cfg, cfg.cases[0], {}, false);
   const double thetahat = r.thetahat.back();
@@ -120,7 +120,7 @@ TEST(Arm2Scenario, SharpDissipationFailsThroughTheUnreachedBlockOfQ) {
   EXPECT_NEAR(sharpResidualBeforeDisturbance(fine), base, 0.01 * base);
   // It grows with the q-block of Q (x100 in Q_q: more than x10 in the residual).
   Arm2DelayConfig big = cfg;
-  big.controller.Q[0][0] = big.controller.Q[1][1] = 100.0;
+  big.controller.Q(0, 0) = big.controller.Q(1, 1) = 100.0;
   EXPECT_GT(sharpResidualBeforeDisturbance(big), 10.0 * base);
 }
 
@@ -148,9 +148,9 @@ TEST(Arm2Scenario, TwoRunsWriteIdenticalBytes) {
 TEST(Arm2Scenario, DivergingRunStopsWithAClearErrorAndWritesNothing) {
   // Delayed damping six times the undelayed one without u: the loop oscillates and grows.
   Arm2DelayConfig cfg;
-  cfg.controller.law = "pre_feedback";
-  cfg.controller.k_d = {60.0, 30.0};
-  cfg.controller.k_d1 = {1.0, 1.0};
+  cfg.controller.law = control::Arm2L2Law::PreFeedback;
+  cfg.controller.k_d = Eigen::Vector2d(60.0, 30.0);
+  cfg.controller.k_d1 = Eigen::Vector2d(1.0, 1.0);
   cfg.controller.gamma = 8.0;
   cfg.t_end = 5.0;
   const std::filesystem::path dest =
@@ -178,28 +178,36 @@ TEST(Arm2Scenario, BadConfigValuesNameTheKey) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
+  const Arm2DelayConfig defaults;  // named: GCC 12 sees a temporary's std::string as maybe uninitialized
   Arm2DelayConfig cfg;
   cfg.controller.gamma = 3.0;  // 9 < max(k_d) = 10
   expectConfigError(cfg, "gamma^2 > max(k_d1, k_d2)");
-  cfg = Arm2DelayConfig{};
+  cfg = defaults;
   cfg.plant.payload_mass = 0.0;
   expectConfigError(cfg, "plant.payload_mass");
-  cfg = Arm2DelayConfig{};
+  cfg = defaults;
   cfg.cases[1].name = "h0.5_X01";  // duplicate
   expectConfigError(cfg, "repeats");
-  cfg = Arm2DelayConfig{};
+  cfg = defaults;
   cfg.cases[0].delay = -1.0;
   expectConfigError(cfg, "cases[0].delay");
-  cfg = Arm2DelayConfig{};
-  cfg.controller.law = "ful";
-  expectConfigError(cfg, "controller.law");
-  cfg = Arm2DelayConfig{};
+  // The law and the gradient mode are enums, read by name: another name is refused, naming the key.
+  for (const char* key : {"law", "gradient_theta"}) {
+    Json bad = toConfigJson(defaults);
+    bad["controller"][key] = "ful";
+    Arm2DelayConfig read = defaults;
+    const std::string msg = fbsim::testing::thrownMessage<ConfigError>([&] { readConfig(bad, read, "config"); });
+    EXPECT_NE(msg.find(std::string("'controller.") + key + "'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("(got \"ful\")"), std::string::npos) << msg;
+  }
+  cfg = defaults;
   cfg.t_end = 1.0005;  // not a whole number of 1 ms steps
   expectConfigError(cfg, "t_end");
-  // An unknown key inside a case (arrays are not merged key by key, so from_json checks).
-  Json j = Json(Arm2DelayConfig{});
+  // An unknown key inside a case (arrays are not merged key by key, so the reader checks).
+  Json j = Json(defaults);
   j["cases"][0]["dleay"] = 1.0;
-  EXPECT_THROW(configFromJson<Arm2DelayConfig>(j, "config"), ConfigError);
+  Arm2DelayConfig read = defaults;
+  EXPECT_THROW(readConfig(j, read, "config"), ConfigError);
 }
 
 
@@ -246,8 +254,8 @@ TEST(Arm2Scenario, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
       {"controller.k_d[1]", [](Arm2DelayConfig& c) { c.controller.k_d[1] = -5.0; }},
       {"controller.k_d1[0]", [=](Arm2DelayConfig& c) { c.controller.k_d1[0] = nan; }},
       {"controller.gamma0", [](Arm2DelayConfig& c) { c.controller.gamma0 = 0.0; }},
-      {"controller.Q[2][3]", [=](Arm2DelayConfig& c) { c.controller.Q[2][3] = nan; }},
-      {"controller.h[1][0]", [=](Arm2DelayConfig& c) { c.controller.h[1][0] = inf; }},
+      {"controller.Q[2][3]", [=](Arm2DelayConfig& c) { c.controller.Q(2, 3) = nan; }},
+      {"controller.h[1][0]", [=](Arm2DelayConfig& c) { c.controller.h(1, 0) = inf; }},
       {"controller.gamma", [=](Arm2DelayConfig& c) { c.controller.gamma = nan; }},
       {"controller.thetahat_initial", [=](Arm2DelayConfig& c) { c.controller.thetahat_initial = inf; }},
       {"disturbance.amplitude[0]", [=](Arm2DelayConfig& c) { c.disturbance.amplitude[0] = nan; }},
@@ -271,7 +279,8 @@ TEST(Arm2Scenario, EveryNumberIsCheckedForRangeAndFinitenessNamingItsKey) {
     const std::string msg = refusal(cfg);
     EXPECT_NE(msg.find("'" + c.key + "'"), std::string::npos) << c.key << ": " << msg;
   }
-  EXPECT_EQ(refusal(Arm2DelayConfig{}), "(accepted)");
+  const Arm2DelayConfig defaults;
+  EXPECT_EQ(refusal(defaults), "(accepted)");
 }
 
 TEST(Arm2Scenario, MemoryOfTheRunIsEstimatedAndBounded) {
@@ -293,13 +302,13 @@ TEST(Arm2Scenario, MemoryOfTheRunIsEstimatedAndBounded) {
   EXPECT_NE(refusal(cfg).find("about 2.24 GiB"), std::string::npos) << refusal(cfg);
   cfg.t_end = 8e4;  // 1.79 GiB: accepted
   EXPECT_EQ(refusal(cfg), "(accepted)");
-  cfg = Arm2DelayConfig{};
+  cfg = defaults;
   cfg.dt = 1e-9;
   cfg.t_end = 1e-6;
   msg = refusal(cfg);  // the 2.5 s delay needs 2.5e9 samples of delay line
   EXPECT_NE(msg.find("'cases[2].delay' = 2.5 s with 'dt' = 1e-09 s"), std::string::npos) << msg;
   EXPECT_NE(msg.find("74.5 GiB"), std::string::npos) << msg;
-  cfg = Arm2DelayConfig{};
+  cfg = defaults;
   cfg.cases[1].delay = 1e308;
   msg = refusal(cfg);
   EXPECT_NE(msg.find("'cases[1].delay' = 1e+308 s"), std::string::npos) << msg;

@@ -68,7 +68,7 @@ TEST(ConfigArchive, ScalarForADiagonalGainMeansSTimesI) {
             StewartVector6::Constant(3e4));
   // arm2's diagonal gains.
   const arm2::Arm2DelayConfig a = arm2With({"controller.k_d1=30"});
-  EXPECT_EQ(a.controller.k_d1, (std::array<double, 2>{30.0, 30.0}));
+  EXPECT_EQ(a.controller.k_d1, Eigen::Vector2d(30.0, 30.0));
   // Not for a vector that is not a gain: a wrong type, named.
   EXPECT_CONTAINS(stewartRefuses({"camera.position=1"}), "'camera.position' must be an array of 3 numbers");
 }

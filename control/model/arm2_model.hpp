@@ -17,6 +17,8 @@
 // G0 (5.3); the potential energy of link 1 is m1 g lc1 sin q1, so both use lc1. The Bullet
 // comparison in tests/test_arm2_bullet.cpp checks this against an independent model.
 
+#include "control/model/serialize.hpp"
+
 #include <Eigen/Core>
 
 #include <limits>
@@ -38,6 +40,21 @@ struct Arm2Model {
   double I1 = kUnset;   ///< inertia of link 1 about its centre of mass, normal to the plane [kg m^2]
   double I2 = kUnset;   ///< inertia of link 2 about its centre of mass, normal to the plane [kg m^2]
   double g = kUnset;    ///< gravitational acceleration [m/s^2], acting along -y of the plane
+
+  /// The config keys, in the order they are written (control/model/serialize.hpp); the
+  /// rule lc_i <= l_i: validateArm2Model.
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("m1", m1, spec::positive());
+    a.visit("m2", m2, spec::positive());
+    a.visit("l1", l1, spec::positive());
+    a.visit("l2", l2, spec::positive());
+    a.visit("lc1", lc1, spec::positive());
+    a.visit("lc2", lc2, spec::positive());
+    a.visit("I1", I1, spec::positive());
+    a.visit("I2", I2, spec::positive());
+    a.visit("g", g, spec::positive());
+  }
 };
 
 /// The lumped constants of (5.1) for a given payload mass m_p (with the lc1 fix in m4bar).

@@ -22,36 +22,26 @@
 
 namespace fbsim::scenario::arm2 {
 
-/// Link parameters known to the controller (5.1). The paper uses "the same as in [7]"
-/// (Ge & Harris 1998) without printing them. CHOSEN: uniform slender rods, the upper arm
-/// longer and heavier than the forearm (2 kg, 1 m and 1 kg, 0.8 m), the scale of [7]'s
-/// two-link examples. lc1 != lc2 on purpose, so that the paper's misprint (lc2 for lc1 in
-/// m4bar and G0) would show (a 2 N m gravity error). The disturbance [8, 6] N m of section 5
-/// is then about 25% of the shoulder's gravity torque with the arm horizontal.
-struct ArmConfig {
-  double m1 = 2.0;                 ///< [kg]  link 1 mass                               (5.1) m1bar, m4bar
-  double m2 = 1.0;                 ///< [kg]  link 2 mass                               (5.1) m1bar..m5bar
-  double l1 = 1.0;                 ///< [m]   link 1 length                             (5.1), (5.4)
-  double l2 = 0.8;                 ///< [m]   link 2 length (to the payload)            (5.1), (5.4)
-  double lc1 = 0.5;                ///< [m]   joint 1 to link 1's centre of mass (l1/2)  (5.1) m1bar, m4bar
-  double lc2 = 0.4;                ///< [m]   joint 2 to link 2's centre of mass (l2/2)  (5.1) m2bar, m3bar, m5bar
-  double I1 = 2.0 * 1.0 * 1.0 / 12.0;  ///< [kg m^2] m1 l1^2/12 about the centre of mass (5.1) m1bar
-  double I2 = 1.0 * 0.8 * 0.8 / 12.0;  ///< [kg m^2] m2 l2^2/12                          (5.1) m2bar
-  double g = 9.81;                 ///< [m/s^2] also the Bullet world's gravity (-z)    (5.1) G, (5.3), (5.4)
-
-  template <class A>
-  void serialize(A& a) {
-    a.visit("m1", m1, control::spec::positive());
-    a.visit("m2", m2, control::spec::positive());
-    a.visit("l1", l1, control::spec::positive());
-    a.visit("l2", l2, control::spec::positive());
-    a.visit("lc1", lc1, control::spec::positive());
-    a.visit("lc2", lc2, control::spec::positive());
-    a.visit("I1", I1, control::spec::positive());
-    a.visit("I2", I2, control::spec::positive());
-    a.visit("g", g, control::spec::positive());
-  }
-};
+/// Link parameters known to the controller (5.1), the model layer's control::Arm2Model.
+/// The paper uses "the same as in [7]" (Ge & Harris 1998) without printing them. CHOSEN:
+/// uniform slender rods, the upper arm longer and heavier than the forearm (2 kg, 1 m and
+/// 1 kg, 0.8 m), the scale of [7]'s two-link examples. lc1 != lc2 on purpose, so that the
+/// paper's misprint (lc2 for lc1 in m4bar and G0) would show (a 2 N m gravity error). The
+/// disturbance [8, 6] N m of section 5 is then about 25% of the shoulder's gravity torque
+/// with the arm horizontal.
+inline control::Arm2Model defaultArm2Model() {
+  control::Arm2Model m;
+  m.m1 = 2.0;                     // [kg]  link 1 mass                               (5.1) m1bar, m4bar
+  m.m2 = 1.0;                     // [kg]  link 2 mass                               (5.1) m1bar..m5bar
+  m.l1 = 1.0;                     // [m]   link 1 length                             (5.1), (5.4)
+  m.l2 = 0.8;                     // [m]   link 2 length (to the payload)            (5.1), (5.4)
+  m.lc1 = 0.5;                    // [m]   joint 1 to link 1's centre of mass (l1/2)  (5.1) m1bar, m4bar
+  m.lc2 = 0.4;                    // [m]   joint 2 to link 2's centre of mass (l2/2)  (5.1) m2bar, m3bar, m5bar
+  m.I1 = 2.0 * 1.0 * 1.0 / 12.0;  // [kg m^2] m1 l1^2/12 about the centre of mass (5.1) m1bar
+  m.I2 = 1.0 * 0.8 * 0.8 / 12.0;  // [kg m^2] m2 l2^2/12                          (5.1) m2bar
+  m.g = 9.81;                     // [m/s^2] also the Bullet world's gravity (-z)    (5.1) G, (5.3), (5.4)
+  return m;
+}
 
 /// The simulated arm (Bullet). Its payload is the unknown theta = m_p of (5.2).
 struct PlantConfig {
@@ -71,69 +61,56 @@ struct PlantConfig {
   }
 };
 
-/// Gains of (5.6)-(5.9) and (4.7). None is printed in the paper; all are CHOSEN here.
-struct ControllerConfig {
-  /// "full" = (5.9), tau = tau_pre + u with u of (4.7); "pre_feedback" = (5.10) as printed
-  /// (no u). Default: the full L2 controller, the law whose dissipation inequality (4.11)
-  /// the paper proves.
-  std::string law = "full";
-  /// dH/dX inside u needs theta (in M and in dH/dthetahat): "estimate" = certainty
-  /// equivalence (implementable, default); "oracle" = the true payload (diagnostic only).
-  std::string gradient_theta = "estimate";
-  std::array<double, 2> q0{1.57, 0.0};  ///< [rad] target q^0, GIVEN in section 5     (2.6)
-  /// Lambda = diag [N m/rad]                                                          (2.6), (5.7)
-  /// CHOSEN: stiffness well above the gravity stiffness a wrong payload estimate leaves
-  /// at the upright target, g (l1 + l2) |thetahat - m_p| ~ 9 N m/rad for a 0.5 kg error,
-  /// so the upright equilibrium stays stable whatever thetahat does; with the inertia at the
-  /// target the undamped modes are 4.4 and 22 rad/s, slow against dt = 1 ms.
-  std::array<double, 2> lambda{100.0, 50.0};
-  /// K_D = diag(k_d1, k_d2), the damping on the DELAYED rate q'(t-h) [N m s/rad]          (5.7)
-  /// CHOSEN: half of K_D1, so that the undelayed damping dominates the delayed one
-  /// (for x'' + a x' + b x'(t-h) + k x = 0 the loop is stable for every delay when a > |b|);
-  /// with the full law u adds K_D + h'h/2 more undelayed damping (Q_p = K_D below).
-  std::array<double, 2> k_d{10.0, 5.0};
-  /// K_D1 = diag(k_d11, k_d22), damping on the current rate q'(t) [N m s/rad]           (5.7)
-  /// CHOSEN: about critical damping of the stiffness Lambda together with K_D.
-  std::array<double, 2> k_d1{20.0, 10.0};
-  /// Gamma0 = lambda3 [J/kg^2], adaptation gain 1/Gamma0 in (5.6), weight in H (5.5).
-  /// CHOSEN: the law integrates to thetahat ~ thetahat(0) - (g/Gamma0) (rise of the tip),
-  /// so Gamma0 = 10 moves the estimate by ~0.5 kg per metre of tip rise, the payload's scale.
-  double gamma0 = 10.0;
-  /// Q of (4.7)/(4.8), 5x5 symmetric positive definite over X = [q1 q2 p1 p2 thetahat].
-  /// CHOSEN: diag(1, 1, k_d1, k_d2, 1). The momentum block Q_p = K_D minimises the damping u
-  /// must inject, Q_p + K_D Q_p^-1 K_D >= 2 K_D with equality at Q_p = K_D (Lemma 4.1); the
-  /// q and thetahat entries only weight the history term of V (4.8) and are set to 1.
-  std::array<std::array<double, 5>, 5> Q{{{1.0, 0.0, 0.0, 0.0, 0.0},
-                                          {0.0, 1.0, 0.0, 0.0, 0.0},
-                                          {0.0, 0.0, 10.0, 0.0, 0.0},
-                                          {0.0, 0.0, 0.0, 5.0, 0.0},
-                                          {0.0, 0.0, 0.0, 0.0, 1.0}}};
-  /// h(X) of (4.1), constant 2x2 full rank: z = h q'. CHOSEN: identity, the penalty output
-  /// is the joint rate itself [rad/s].
-  std::array<std::array<double, 2>, 2> h{{{1.0, 0.0}, {0.0, 1.0}}};
-  /// Attenuation level gamma of Theorem 4.1. CHOSEN: 4, the smallest round value with
-  /// gamma^2 = 16 > max(k_d1, k_d2) = 10 (section 5); it also satisfies (4.6) read with R's
-  /// momentum block K_D1: min(k_d11, k_d22) = 10 >= 1/(2 gamma^2).
-  double gamma = 4.0;
-  /// [kg] initial function phi(t) = thetahat(t) on [-h, 0] (5.7). CHOSEN: 0, no prior
-  /// knowledge of the payload.
-  double thetahat_initial = 0.0;
-
-  template <class A>
-  void serialize(A& a) {
-    a.visit("law", law);                        // "full" or "pre_feedback": toArm2L2Params
-    a.visit("gradient_theta", gradient_theta);  // "estimate" or "oracle": toArm2L2Params
-    a.visit("q0", q0, control::spec::finite());
-    a.visit("lambda", lambda, control::spec::positiveDiagonal());
-    a.visit("k_d", k_d, control::spec::positiveDiagonal());
-    a.visit("k_d1", k_d1, control::spec::positiveDiagonal());
-    a.visit("gamma0", gamma0, control::spec::positive());
-    a.visit("Q", Q, control::spec::finite());
-    a.visit("h", h, control::spec::finite());
-    a.visit("gamma", gamma, control::spec::positive());
-    a.visit("thetahat_initial", thetahat_initial, control::spec::finite());
-  }
-};
+/// The law and gains of (5.6)-(5.9) and (4.7), the controller's control::Arm2L2Params
+/// (its serialize() names the keys). None is printed in the paper; all are CHOSEN here.
+/// delay, dt, theta_oracle and qdot_initial are not config keys: toArm2L2Params sets them
+/// for each case.
+inline control::Arm2L2Params defaultArm2L2Params() {
+  control::Arm2L2Params p;
+  // "full" = (5.9), tau = tau_pre + u with u of (4.7); "pre_feedback" = (5.10) as printed
+  // (no u). Default: the full L2 controller, the law whose dissipation inequality (4.11)
+  // the paper proves.
+  p.law = control::Arm2L2Law::Full;
+  // dH/dX inside u needs theta (in M and in dH/dthetahat): "estimate" = certainty
+  // equivalence (implementable, default); "oracle" = the true payload (diagnostic only).
+  p.gradient_theta = control::Arm2GradientTheta::Estimate;
+  p.q0 = Eigen::Vector2d(1.57, 0.0);  // [rad] target q^0, GIVEN in section 5     (2.6)
+  // Lambda = diag [N m/rad]                                                          (2.6), (5.7)
+  // CHOSEN: stiffness well above the gravity stiffness a wrong payload estimate leaves
+  // at the upright target, g (l1 + l2) |thetahat - m_p| ~ 9 N m/rad for a 0.5 kg error,
+  // so the upright equilibrium stays stable whatever thetahat does; with the inertia at the
+  // target the undamped modes are 4.4 and 22 rad/s, slow against dt = 1 ms.
+  p.lambda = Eigen::Vector2d(100.0, 50.0);
+  // K_D = diag(k_d1, k_d2), the damping on the DELAYED rate q'(t-h) [N m s/rad]          (5.7)
+  // CHOSEN: half of K_D1, so that the undelayed damping dominates the delayed one
+  // (for x'' + a x' + b x'(t-h) + k x = 0 the loop is stable for every delay when a > |b|);
+  // with the full law u adds K_D + h'h/2 more undelayed damping (Q_p = K_D below).
+  p.k_d = Eigen::Vector2d(10.0, 5.0);
+  // K_D1 = diag(k_d11, k_d22), damping on the current rate q'(t) [N m s/rad]           (5.7)
+  // CHOSEN: about critical damping of the stiffness Lambda together with K_D.
+  p.k_d1 = Eigen::Vector2d(20.0, 10.0);
+  // Gamma0 = lambda3 [J/kg^2], adaptation gain 1/Gamma0 in (5.6), weight in H (5.5).
+  // CHOSEN: the law integrates to thetahat ~ thetahat(0) - (g/Gamma0) (rise of the tip),
+  // so Gamma0 = 10 moves the estimate by ~0.5 kg per metre of tip rise, the payload's scale.
+  p.gamma0 = 10.0;
+  // Q of (4.7)/(4.8), 5x5 symmetric positive definite over X = [q1 q2 p1 p2 thetahat].
+  // CHOSEN: diag(1, 1, k_d1, k_d2, 1). The momentum block Q_p = K_D minimises the damping u
+  // must inject, Q_p + K_D Q_p^-1 K_D >= 2 K_D with equality at Q_p = K_D (Lemma 4.1); the
+  // q and thetahat entries only weight the history term of V (4.8) and are set to 1.
+  p.Q.setZero();
+  p.Q.diagonal() << 1.0, 1.0, 10.0, 5.0, 1.0;
+  // h(X) of (4.1), constant 2x2 full rank: z = h q'. CHOSEN: identity, the penalty output
+  // is the joint rate itself [rad/s].
+  p.h.setIdentity();
+  // Attenuation level gamma of Theorem 4.1. CHOSEN: 4, the smallest round value with
+  // gamma^2 = 16 > max(k_d1, k_d2) = 10 (section 5); it also satisfies (4.6) read with R's
+  // momentum block K_D1: min(k_d11, k_d22) = 10 >= 1/(2 gamma^2).
+  p.gamma = 4.0;
+  // [kg] initial function phi(t) = thetahat(t) on [-h, 0] (5.7). CHOSEN: 0, no prior
+  // knowledge of the payload.
+  p.thetahat_initial = 0.0;
+  return p;
+}
 
 /// Square disturbance w added to the joint torques, GIVEN in section 5.
 struct DisturbanceConfig {
@@ -199,9 +176,9 @@ struct OutputConfig {
 struct Arm2DelayConfig {
   double dt = 1e-3;    ///< [s] simulation and controller step, GIVEN ("dt = 1 ms" of the issue; the paper prints none)
   double t_end = 20.0; ///< [s] CHOSEN: the h = 2.5 s run needs ~8 s to settle; 20 s shows it stays settled
-  ArmConfig arm;
+  control::Arm2Model arm = defaultArm2Model();
   PlantConfig plant;
-  ControllerConfig controller;
+  control::Arm2L2Params controller = defaultArm2L2Params();
   DisturbanceConfig disturbance;
   /// The three runs of section 5 (Figures 2 and 3).
   std::vector<CaseConfig> cases{
@@ -235,55 +212,15 @@ inline void from_json(const Json& j, Arm2DelayConfig& c) { readConfig(j, c, "con
 
 // ---- conversion and validation ---------------------------------------------------------------
 
-inline control::Arm2Model toArm2Model(const ArmConfig& a) {
-  control::Arm2Model m;
-  m.m1 = a.m1;
-  m.m2 = a.m2;
-  m.l1 = a.l1;
-  m.l2 = a.l2;
-  m.lc1 = a.lc1;
-  m.lc2 = a.lc2;
-  m.I1 = a.I1;
-  m.I2 = a.I2;
-  m.g = a.g;
-  return m;
-}
-
-/// Controller parameters for one case (delay h) from the config.
-/// @throws ConfigError for an unknown law or gradient_theta.
+/// Controller parameters for one case: the config's law and gains with the case's delay
+/// h, the step dt, the true payload for the oracle mode (diagnostic only) and the arm at
+/// rest before t = 0 (see CaseConfig).
 inline control::Arm2L2Params toArm2L2Params(const Arm2DelayConfig& cfg, double delay) {
-  const ControllerConfig& c = cfg.controller;
-  control::Arm2L2Params p;
-  p.q0 = Eigen::Vector2d(c.q0[0], c.q0[1]);
-  p.lambda = Eigen::Vector2d(c.lambda[0], c.lambda[1]);
-  p.k_d = Eigen::Vector2d(c.k_d[0], c.k_d[1]);
-  p.k_d1 = Eigen::Vector2d(c.k_d1[0], c.k_d1[1]);
-  p.gamma0 = c.gamma0;
-  for (int r = 0; r < 5; ++r)
-    for (int k = 0; k < 5; ++k) p.Q(r, k) = c.Q[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)];
-  for (int r = 0; r < 2; ++r)
-    for (int k = 0; k < 2; ++k) p.h(r, k) = c.h[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)];
-  p.gamma = c.gamma;
+  control::Arm2L2Params p = cfg.controller;
   p.delay = delay;
   p.dt = cfg.dt;
-  if (c.law == "full") {
-    p.law = control::Arm2L2Law::Full;
-  } else if (c.law == "pre_feedback") {
-    p.law = control::Arm2L2Law::PreFeedback;
-  } else {
-    throw ConfigError("config: 'controller.law' must be \"full\" or \"pre_feedback\" (got \"" + c.law + "\")");
-  }
-  if (c.gradient_theta == "estimate") {
-    p.gradient_theta = control::Arm2GradientTheta::Estimate;
-  } else if (c.gradient_theta == "oracle") {
-    p.gradient_theta = control::Arm2GradientTheta::Oracle;
-    p.theta_oracle = cfg.plant.payload_mass;
-  } else {
-    throw ConfigError("config: 'controller.gradient_theta' must be \"estimate\" or \"oracle\" (got \"" +
-                      c.gradient_theta + "\")");
-  }
-  p.thetahat_initial = c.thetahat_initial;
-  p.qdot_initial = Eigen::Vector2d::Zero();  // at rest before t = 0 (see CaseConfig)
+  if (p.gradient_theta == control::Arm2GradientTheta::Oracle) p.theta_oracle = cfg.plant.payload_mass;
+  p.qdot_initial = Eigen::Vector2d::Zero();
   return p;
 }
 
@@ -320,8 +257,7 @@ inline Arm2MemoryEstimate estimateArm2Memory(const Arm2DelayConfig& cfg) {
 }
 
 /// Checks every value, naming the key: ranges and finiteness of every number (the Specs of
-/// serialize(), checkSpecs), the strings,
-/// the cases, the conditions of Theorem 4.1, and the memory the run would keep
+/// serialize(), checkSpecs), the strings, the cases, the conditions of Theorem 4.1, and the memory the run would keep
 /// (kRunMemoryLimitBytes). @throws ConfigError.
 inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
   // Every field's range and finiteness, as declared in serialize() (the key named).
@@ -332,7 +268,7 @@ inline void validateArm2DelayConfig(const Arm2DelayConfig& cfg) {
   require(std::abs(steps - std::round(steps)) <= 1e-9 * steps, "t_end", "be a whole number of steps dt", cfg.t_end);
   // arm: the analytic model (and, through checkUrdfMatchesArm, the URDF's arm).
   try {
-    control::validateArm2Model(toArm2Model(cfg.arm));
+    control::validateArm2Model(cfg.arm);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("config: 'arm': ") + e.what());
   }

@@ -72,7 +72,7 @@ inline std::filesystem::path resolveAssetPath(const std::string& path) {
 /// origins along the parent's x axis, centres of mass on the link's x axis, inertia iyy
 /// about the joint axis -y).
 struct Arm2UrdfParameters {
-  ArmConfig arm;             ///< g is not in a URDF: left at its default
+  control::Arm2Model arm;    ///< g is not in a URDF: left unset (NaN)
   double payload_mass = 0.0;
   double payload_inertia = 0.0;  ///< largest principal moment of the payload link [kg m^2]
 };
@@ -134,7 +134,7 @@ inline Arm2UrdfParameters readArm2UrdfParameters(const engine::UrdfModel& m) {
 /// Compares the URDF's arm with the config's (the analytic model the controller uses).
 /// Relative tolerance 1e-12: both are decimal literals of the same numbers.
 /// @throws ConfigError listing every parameter that differs.
-inline void checkUrdfMatchesArm(const engine::UrdfModel& m, const ArmConfig& arm) {
+inline void checkUrdfMatchesArm(const engine::UrdfModel& m, const control::Arm2Model& arm) {
   const Arm2UrdfParameters u = readArm2UrdfParameters(m);
   std::ostringstream os;
   os.precision(15);
@@ -408,8 +408,8 @@ inline Json summarizeArm2Case(const detail::Arm2CaseRun& loop) {
   s["case"] = run.name;
   s["delay_s"] = run.delay;
   s["x0"] = run.x0;
-  s["law"] = cfg.controller.law;
-  s["gradient_theta"] = cfg.controller.gradient_theta;
+  s["law"] = control::toString(cfg.controller.law);
+  s["gradient_theta"] = control::toString(cfg.controller.gradient_theta);
   s["dt_s"] = dt;
   s["t_end_s"] = cfg.t_end;
   s["steps"] = steps;
@@ -471,7 +471,7 @@ inline Arm2CaseResult runArm2Case(const Arm2DelayConfig& cfg, const CaseConfig& 
                                   const std::filesystem::path& case_dir, bool progress,
                                   engine::FrameRecorder* recorder = nullptr) {
   validateArm2DelayConfig(cfg);
-  const control::Arm2Model model = toArm2Model(cfg.arm);
+  const control::Arm2Model& model = cfg.arm;
   const control::Arm2L2Params params = toArm2L2Params(cfg, run.delay);
   const double theta = cfg.plant.payload_mass;  // the truth: metrics only, never the controller
   control::Arm2L2Controller controller(model, params);
@@ -571,7 +571,7 @@ inline Json evaluateArm2Claims(const Arm2DelayConfig& cfg, const std::vector<Cas
   top["scenario"] = "arm2_delay";
   top["paper"] = "Ren, Sun, Fu (2014), section 5";
   top["true_payload_kg"] = cfg.plant.payload_mass;
-  top["law"] = cfg.controller.law;
+  top["law"] = control::toString(cfg.controller.law);
   top["cases"] = per_case;
   top["claims"] = claims;
   return top;
