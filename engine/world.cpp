@@ -39,13 +39,44 @@ std::string toString(ConstraintSolverType type) {
   return type == ConstraintSolverType::kMlcpDantzig ? "mlcp_dantzig" : "sequential_impulse";
 }
 
+namespace {
+
+/// Bullet's multibody world without the two passes of its step that serve contacts only.
+/// World adds no rigid bodies and gives every collider group 0 and mask 0 (addIslandCollider),
+/// so no pair of colliders can ever touch; what the skipped passes compute is never read:
+/// - predictUnconstraintMotion: the positions at the end of the step, predicted into the
+///   colliders' interpolation transforms (btMultiBody::predictPositionsMultiDof), for
+///   continuous collision detection and contact generation; the dynamics read the real
+///   positions only (the constraint rows, the articulated-body pass, the integration);
+/// - performDiscreteCollisionDetection: every collider's AABB in the broadphase and the
+///   narrow phase over the (empty) pair cache.
+/// Simulation islands (which bodies a constraint joins) come from the constraints and are
+/// still built. In the 2-link arm's step the two passes were 12 % of Bullet's
+/// instructions (docs/performance.md); the motion is the same to the bit, which the
+/// scenarios' byte-identical default outputs show.
+class IslandOnlyDynamicsWorld final : public btMultiBodyDynamicsWorld {
+ public:
+  using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+  void performDiscreteCollisionDetection() override {
+    if (m_nonStaticRigidBodies.size() > 0) btMultiBodyDynamicsWorld::performDiscreteCollisionDetection();
+  }
+
+ protected:
+  void predictUnconstraintMotion(btScalar timeStep) override {
+    // A rigid body (none is ever added through World) would need Bullet's own pass.
+    if (m_nonStaticRigidBodies.size() > 0) btMultiBodyDynamicsWorld::predictUnconstraintMotion(timeStep);
+  }
+};
+
+}  // namespace
+
 struct World::BulletParts {
   btDefaultCollisionConfiguration collision_config;
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
   std::unique_ptr<btDantzigSolver> dantzig;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
-  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<IslandOnlyDynamicsWorld> world;
   btSphereShape island_shape{0.01};  // shared by all island-only colliders
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
@@ -68,7 +99,7 @@ World::World(const WorldConfig& config) : config_(config), parts_(std::make_uniq
   } else {
     p.solver = std::make_unique<btMultiBodyConstraintSolver>();
   }
-  p.world = std::make_unique<btMultiBodyDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
+  p.world = std::make_unique<IslandOnlyDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
   world_ = p.world.get();
   world_->setGravity(toBt(config_.gravity));
   auto& info = world_->getSolverInfo();
