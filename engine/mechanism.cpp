@@ -4,6 +4,8 @@
 #include "engine/cut_joint_constraint.hpp"
 #include "engine/errors.hpp"
 
+#include "control/model/orientation.hpp"
+
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
 #include <Eigen/QR>
@@ -421,20 +423,6 @@ LoopAssemblyReport Mechanism::assembleAt(const Eigen::VectorXd& q_actuated) {
   }
 }
 
-namespace {
-
-// Roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll), and R from them.
-Eigen::Vector3d rpyOf(const Eigen::Matrix3d& R) {
-  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
-}
-Eigen::Matrix3d rotationOf(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-}  // namespace
-
 Eigen::VectorXd Mechanism::assembleAtTaskPose(const Eigen::VectorXd& x_task) {
   if (!model_.task.present) throw ModelError(model_.source + ": model '" + model_.name + "' names no <fbsim:task_frame>");
   if (!loops_) throw ModelError(model_.source + ": model '" + model_.name + "' has no loops: assembly at a task pose needs them");
@@ -451,16 +439,16 @@ Eigen::VectorXd Mechanism::assembleAtTaskPose(const Eigen::VectorXd& x_task) {
   // Target of each named coordinate as a full pose (unnamed ones from the current pose).
   auto targetPose = [&](const Eigen::VectorXd& x) {
     const Eigen::Isometry3d X = taskFramePose();
-    Eigen::Vector3d p = X.translation(), rpy = rpyOf(X.linear());
+    Eigen::Vector3d p = X.translation(), rpy = control::rpyFromRotation(X.linear());
     for (std::size_t i = 0; i < coords.size(); ++i) (coords[i] < 3 ? p(coords[i]) : rpy(coords[i] - 3)) = x(static_cast<Eigen::Index>(i));
     return std::make_pair(p, rpy);
   };
   auto taskResidual = [&](const Eigen::Vector3d& p_des, const Eigen::Vector3d& rpy_des) {
     const Eigen::Isometry3d X = taskFramePose();
     Eigen::VectorXd r(static_cast<Eigen::Index>(coords.size()));
-    const Eigen::AngleAxisd err(X.linear() * rotationOf(rpy_des).transpose());
+    const Eigen::AngleAxisd err(X.linear() * control::rotationFromRpy(rpy_des).transpose());
     const Eigen::Vector3d rotvec = err.angle() * err.axis();
-    const Eigen::Vector3d rpy = rpyOf(X.linear());
+    const Eigen::Vector3d rpy = control::rpyFromRotation(X.linear());
     for (std::size_t i = 0; i < coords.size(); ++i) {
       const int c = coords[i];
       if (c < 3) {
@@ -558,7 +546,7 @@ Eigen::Isometry3d Mechanism::taskFramePose() const {
 
 Eigen::VectorXd Mechanism::taskCoordinates() const {
   const Eigen::Isometry3d X = taskFramePose();
-  const Eigen::Vector3d rpy = rpyOf(X.linear());
+  const Eigen::Vector3d rpy = control::rpyFromRotation(X.linear());
   const double all[6] = {X.translation().x(), X.translation().y(), X.translation().z(), rpy.x(), rpy.y(), rpy.z()};
   Eigen::VectorXd out(static_cast<Eigen::Index>(model_.task.coordinates.size()));
   for (std::size_t i = 0; i < model_.task.coordinates.size(); ++i) out(static_cast<Eigen::Index>(i)) = all[model_.task.coordinates[i]];

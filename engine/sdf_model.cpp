@@ -2,6 +2,8 @@
 
 #include "engine/errors.hpp"
 
+#include "control/model/orientation.hpp"
+
 #include <sdf/sdf.hh>
 
 #include <cmath>
@@ -34,9 +36,7 @@ Eigen::Isometry3d poseFromText(const std::string& text, const std::string& where
   if (in >> rest) throw ModelError(where + ": expected six numbers 'x y z roll pitch yaw', got '" + text + "'");
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-  X.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  X.linear() = control::rotationFromRpy(Eigen::Vector3d(v[3], v[4], v[5]));
   return X;
 }
 

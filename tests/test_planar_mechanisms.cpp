@@ -94,7 +94,7 @@ const ft::SdfJoint& findJoint(const ft::SdfModel& m, const std::string& name) {
 Eigen::VectorXd sdfTask(const ft::SdfModel& m, const std::map<std::string, double>& q) {
   const ft::SdfLink& L = findLink(m, m.task.link);
   const Eigen::Isometry3d X_WT = treeMotion(m, L.name, q) * linkPose(L.pose) * linkPose(m.task.pose);
-  const Eigen::Vector3d rpy = ft::rpyOf(X_WT.linear());
+  const Eigen::Vector3d rpy = fbsim::control::rpyFromRotation(X_WT.linear());
   std::vector<double> out;
   std::string c;
   for (std::size_t k = 0; k <= m.task.coordinates.size(); ++k) {

@@ -75,7 +75,7 @@ SdfModel stewartSdf(const fbsim::control::StewartGeometry& g) {
     const Eigen::Vector3d u0 = R.col(2);
     fbsim::tools::SdfPose at_B;
     at_B.xyz = B;
-    at_B.rpy = fbsim::tools::rpyOf(R);
+    at_B.rpy = fbsim::control::rpyFromRotation(R);
     SdfLink cross;
     cross.name = leg + "_cross";
     cross.pose = at_B;

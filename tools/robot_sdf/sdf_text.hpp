@@ -5,6 +5,8 @@
 // (relative_to / expressed_in "__model__"), so a generator only needs world-frame
 // geometry. Numbers are written with 17 significant digits: the files round-trip a double.
 
+#include "control/model/orientation.hpp"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -20,11 +22,6 @@ struct SdfPose {
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
 };
 
-/// Roll-pitch-yaw of a rotation matrix (the inverse of R = Rz(yaw) Ry(pitch) Rx(roll)).
-inline Eigen::Vector3d rpyOf(const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d ypr = R.eulerAngles(2, 1, 0);
-  return {ypr[2], ypr[1], ypr[0]};
-}
 
 inline std::string sdfNumber(double v) {
   char buf[40];

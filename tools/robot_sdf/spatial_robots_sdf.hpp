@@ -72,7 +72,7 @@ inline SdfVisual segmentVisual(const std::string& shape, const Eigen::Vector3d& 
   const Eigen::Vector3d d = (b - a).normalized();
   const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
   v.pose.xyz = 0.5 * (a + b);
-  v.pose.rpy = rpyOf(R);
+  v.pose.rpy = control::rpyFromRotation(R);
   v.size = section;
   if (shape == "cylinder") v.size = Eigen::Vector3d(section[0], (b - a).norm(), 0.0);
   if (shape == "box") v.size = Eigen::Vector3d(section[0], section[1], (b - a).norm());
