@@ -34,7 +34,7 @@ extern "C" void onInterruptSignal(int sig) {
   errno = saved_errno;
 }
 
-void install(Installed& s) {
+void install(Installed& s, bool announce) {
   struct sigaction current {};
   if (::sigaction(s.signal, nullptr, &current) != 0) return;
   if (current.sa_handler == SIG_IGN) return;  // ignored on purpose by whoever started us
@@ -42,7 +42,7 @@ void install(Installed& s) {
       s.message, sizeof(s.message), "\n%s: %s received: stopping, the unfinished outputs will be removed%s\n",
       detail::program_name, signalName(s.signal),
       s.signal == SIGINT ? " (Ctrl-C again stops at once, leaving them for the next run to remove)" : "");
-  s.length = n > 0 ? std::min(static_cast<std::size_t>(n), sizeof(s.message) - 1) : 0;
+  s.length = announce && n > 0 ? std::min(static_cast<std::size_t>(n), sizeof(s.message) - 1) : 0;
   struct sigaction action {};
   action.sa_handler = onInterruptSignal;
   sigemptyset(&action.sa_mask);
@@ -60,10 +60,10 @@ void restore(Installed& s) {
 
 }  // namespace
 
-InterruptHandlers::InterruptHandlers() {
+InterruptHandlers::InterruptHandlers(bool announce) {
   if (g_depth++ > 0) return;
-  install(g_int);
-  install(g_term);
+  install(g_int, announce);
+  install(g_term, announce);
 }
 
 InterruptHandlers::~InterruptHandlers() {

@@ -51,6 +51,12 @@ inline const char* signalName(int sig) {
 }
 /// The name the handler's message starts with (guardedMain sets it).
 inline void setProgramName(const char* name) { detail::program_name = name; }
+/// Records `sig` as if this process had received it: a signal that reached another
+/// process of the same run (an MPI rank), so that this one stops the same way.
+inline void noteInterrupt(int sig) noexcept {
+  int none = 0;
+  detail::interrupt_signal.compare_exchange_strong(none, sig);
+}
 /// Forgets a received signal (tests only).
 inline void resetInterrupt() noexcept { detail::interrupt_signal.store(0); }
 
@@ -58,9 +64,11 @@ inline void resetInterrupt() noexcept { detail::interrupt_signal.store(0); }
 /// instead of ending the process; the previous dispositions come back when the last one
 /// goes. A signal that was ignored when the first one was made (a background job of a
 /// shell without job control, nohup) stays ignored. Not thread-safe (main thread only).
+/// `announce` false: no line on stderr (an MPI rank > 0, for which rank 0 speaks); the
+/// first object made decides.
 class InterruptHandlers {
  public:
-  InterruptHandlers();
+  explicit InterruptHandlers(bool announce = true);
   ~InterruptHandlers();
   InterruptHandlers(const InterruptHandlers&) = delete;
   InterruptHandlers& operator=(const InterruptHandlers&) = delete;

@@ -189,6 +189,7 @@ int main(int argc, char** argv) {
     // Workers: the same command line and sweep file (every rank prepares the points the
     // same way), no files written, no messages (rank 0 speaks for all).
     int status = 0;
+    const sc::InterruptHandlers handlers(/*announce=*/false);
     std::unique_ptr<sw::PreparedSweep> sweep;
     Options o;
     try {
@@ -207,7 +208,7 @@ int main(int argc, char** argv) {
         MPI_Abort(MPI_COMM_WORLD, 1);
       }
       try {
-        sw::mpi::workerLoop(*sweep, o.summaries);
+        if (const int sig = sw::mpi::workerLoop(*sweep, o.summaries)) status = 128 + sig;
       } catch (const std::exception& e) {
         std::fprintf(stderr, "sweep_mpi: error: rank %d: %s\n", rank, e.what());
         MPI_Abort(MPI_COMM_WORLD, 1);

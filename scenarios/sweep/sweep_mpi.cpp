@@ -1,5 +1,7 @@
 #include "scenarios/sweep/sweep_mpi.hpp"
 
+#include "scenarios/common/interrupt.hpp"
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -42,6 +44,14 @@ void MpiRemoteWorkers::poll(PointDispenser& dispenser, const std::function<void(
     MPI_Status status;
     const std::string text = receiveText(probe.MPI_SOURCE, status);
     const int src = status.MPI_SOURCE;
+    if (text.rfind(kInterruptedPrefix, 0) == 0) {
+      // The rank's point was stopped by a signal: the sweep stops as if rank 0 had it.
+      noteInterrupt(std::stoi(text.substr(std::string(kInterruptedPrefix).size())));
+      busy_[static_cast<std::size_t>(src)] = 0;
+      stopped_[static_cast<std::size_t>(src)] = 1;
+      sendIndex(src, -1);
+      continue;
+    }
     if (!text.empty()) {
       PointResult r = pointResultFromJson(parseJsonText(text, "the result message of rank " + std::to_string(src)),
                                           metric_count_);
@@ -74,17 +84,25 @@ void MpiRemoteWorkers::finish() {
   }
 }
 
-void workerLoop(const PreparedSweep& sweep, bool keep_summaries) {
+int workerLoop(const PreparedSweep& sweep, bool keep_summaries) {
   std::string message;  // "" = ready for the first point
+  int signal = 0;
   for (;;) {
     MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
     long long index = -1;
+    // Rank 0 answers every message; after an interruption it may instead end every rank.
     MPI_Recv(&index, 1, MPI_LONG_LONG, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (index < 0) return;
+    if (index < 0 || signal != 0) return signal;
     if (index >= static_cast<long long>(sweep.points.size())) throw std::runtime_error("sweep: rank 0 sent a point out of range");
-    PointResult r = sweep.scenario->run(sweep.patches[static_cast<std::size_t>(index)], keep_summaries);
-    r.index = index;
-    message = toJson(r).dump();
+    try {
+      throwIfInterrupted();
+      PointResult r = sweep.scenario->run(sweep.patches[static_cast<std::size_t>(index)], keep_summaries);
+      r.index = index;
+      message = toJson(r).dump();
+    } catch (const Interrupted& e) {
+      signal = e.signal();
+      message = kInterruptedPrefix + std::to_string(signal);
+    }
   }
 }
 

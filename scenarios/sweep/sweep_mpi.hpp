@@ -6,8 +6,15 @@
 // and writes every file; it also runs --jobs points itself. Ranks > 0 run one point at a
 // time and write nothing. Only the main thread of rank 0 calls MPI (MPI_THREAD_FUNNELED).
 //
-//   rank r > 0 -> 0: kTagResult, "" (ready) or a PointResult's JSON text
+//   rank r > 0 -> 0: kTagResult, "" (ready), a PointResult's JSON text, or
+//                    "!interrupted N": the rank received signal N during a point
 //   0 -> rank r:     kTagAssign, int64 point index, or -1: stop
+//
+// A signal: mpirun passes SIGINT / SIGTERM to every rank. A rank > 0 records it (quietly),
+// ends its point at the next poll and says so; rank 0 takes it as its own (a signal sent
+// to one worker rank stops the whole sweep), cleans up, reports, then ends every rank with
+// MPI_Abort. No rank dies of the first signal itself: mpirun would then stop the others,
+// rank 0 perhaps before it removed its staging folder and said what it kept.
 
 #include "scenarios/sweep/sweep_runner.hpp"
 
@@ -19,6 +26,7 @@ namespace fbsim::scenario::sweep::mpi {
 
 inline constexpr int kTagResult = 11;
 inline constexpr int kTagAssign = 12;
+inline constexpr const char* kInterruptedPrefix = "!interrupted ";
 
 class MpiRemoteWorkers final : public RemoteWorkers {
  public:
@@ -35,6 +43,7 @@ class MpiRemoteWorkers final : public RemoteWorkers {
 };
 
 /// The loop of a rank > 0: asks for points, runs them, sends them back, until told to stop.
-void workerLoop(const PreparedSweep& sweep, bool keep_summaries);
+/// Returns 0, or the signal that interrupted a point (after rank 0 was told and answered).
+int workerLoop(const PreparedSweep& sweep, bool keep_summaries);
 
 }  // namespace fbsim::scenario::sweep::mpi
