@@ -98,9 +98,44 @@ void addReason(PointResult& r, const std::string& who, const std::string& why) {
   r.stop_reason += who.empty() ? why : who + ": " + why;
 }
 
-void setOutcome(PointResult& r, bool failed, bool stopped) {
-  r.outcome = failed ? "failed" : stopped ? "stopped" : "completed";
-}
+/// One point's result while its runs go: every metric NaN until a run fills it; a run (or
+/// the point's config) that throws fails the point, its reason recorded under the run's
+/// name, and the other runs still go. Interrupted passes through (not a std::exception).
+class PointRun {
+ public:
+  explicit PointRun(std::size_t metric_count) { result_.metrics.assign(metric_count, kNaN); }
+  PointResult& result() { return result_; }
+  /// The metrics of run `run` (`per_run` of them from column per_run * run).
+  double* metrics(std::size_t run, std::size_t per_run) { return &result_.metrics[per_run * run]; }
+  /// Runs `body`; a std::exception fails the point, recorded as "<who>: <what>" (who "":
+  /// the whole point), and gives false.
+  template <class Body>
+  bool attempt(const std::string& who, Body&& body) {
+    try {
+      body();
+      return true;
+    } catch (const std::exception& e) {
+      failed_ = true;
+      addReason(result_, who, e.what());
+      return false;
+    }
+  }
+  /// A run that ended early (a stop, not an error): the point is "stopped".
+  void stopped(const std::string& who, const std::string& why) {
+    stopped_ = true;
+    addReason(result_, who, why);
+  }
+  PointResult finish() {
+    result_.outcome = failed_ ? "failed" : stopped_ ? "stopped" : "completed";
+    timer_.finish(result_);
+    return std::move(result_);
+  }
+
+ private:
+  PointTimer timer_;  // started first: the point's time includes building its config
+  PointResult result_;
+  bool failed_ = false, stopped_ = false;
+};
 
 // ---- arm2_delay ---------------------------------------------------------------------------
 
@@ -119,37 +154,26 @@ class Arm2Sweep final : public SweepScenario {
   const std::vector<std::string>& metricNames() const override { return metrics_; }
   void check(const Patches& patches) const override { checked(patches); }
   PointResult run(const Patches& patches, bool keep_summaries) const override {
-    PointTimer timer;
-    PointResult r;
-    r.metrics.assign(metrics_.size(), kNaN);
-    bool failed = false;
-    try {
+    PointRun p(metrics_.size());
+    p.attempt("", [&] {
       const arm2::Arm2DelayConfig cfg = checked(patches);
       for (std::size_t i = 0; i < cfg.cases.size(); ++i) {
         const auto& c = cfg.cases[i];
-        try {
+        p.attempt(c.name, [&] {
           const arm2::Arm2CaseResult res = arm2::runArm2Case(cfg, c, {}, /*progress=*/false);
           const Json& s = res.summary;
-          double* m = &r.metrics[6 * i];
+          double* m = p.metrics(i, 6);
           m[0] = numAt(s, {"settling_time_s", "value"});
           m[1] = numAt(s, {"l2_gain", "ratio_sqrt_int_z2_over_int_w2"});
           m[2] = numAt(s, {"final_position_error_rad", "max_abs"});
           m[3] = maxOf(s["max_abs_tau_Nm"]["joint"]);
           m[4] = numAt(s, {"thetahat_kg", "final"});
           m[5] = numAt(s, {"dissipation_4_11", "sharp_max_residual"});
-          if (keep_summaries) r.summaries.emplace_back(c.name + "/summary.json", s);
-        } catch (const std::exception& e) {
-          failed = true;
-          addReason(r, c.name, e.what());
-        }
+          if (keep_summaries) p.result().summaries.emplace_back(c.name + "/summary.json", s);
+        });
       }
-    } catch (const std::exception& e) {
-      failed = true;
-      addReason(r, "", e.what());
-    }
-    setOutcome(r, failed, false);
-    timer.finish(r);
-    return r;
+    });
+    return p.finish();
   }
 
  private:
@@ -182,37 +206,26 @@ class Arm3Sweep final : public SweepScenario {
   const std::vector<std::string>& metricNames() const override { return metrics_; }
   void check(const Patches& patches) const override { checked(patches); }
   PointResult run(const Patches& patches, bool keep_summaries) const override {
-    PointTimer timer;
-    PointResult r;
-    r.metrics.assign(metrics_.size(), kNaN);
-    bool failed = false;
-    try {
+    PointRun p(metrics_.size());
+    p.attempt("", [&] {
       const Arm3CoupledConfig cfg = checked(patches);
       for (std::size_t i = 0; i < controllers_.size(); ++i) {
         const std::string& name = controllers_[i];
-        try {
+        p.attempt(name, [&] {
           const Arm3RunResult res = runArm3Coupled(cfg, control::parseArm3ControllerKind(name), std::nullopt, false);
           const Json& s = res.summary;
-          double* m = &r.metrics[6 * i];
+          double* m = p.metrics(i, 6);
           m[0] = numAt(s, {"tracking", "rms_norm_after_t_start_rad"});
           m[1] = numAt(s, {"tracking", "max_norm_after_t_start_rad"});
           m[2] = numAt(s, {"tracking", "rms_norm_second_half_rad"});
           m[3] = numAt(s, {"tracking", "final_error_norm_rad"});
           m[4] = numAt(s, {"effort", "integral_tau_squared_N2m2s"});
           m[5] = maxOf(s["effort"]["max_abs_tau_Nm"]);
-          if (keep_summaries) r.summaries.emplace_back(name + "/summary.json", s);
-        } catch (const std::exception& e) {
-          failed = true;
-          addReason(r, name, e.what());
-        }
+          if (keep_summaries) p.result().summaries.emplace_back(name + "/summary.json", s);
+        });
       }
-    } catch (const std::exception& e) {
-      failed = true;
-      addReason(r, "", e.what());
-    }
-    setOutcome(r, failed, false);
-    timer.finish(r);
-    return r;
+    });
+    return p.finish();
   }
 
  private:
@@ -262,11 +275,8 @@ class StewartSweep final : public SweepScenario {
   const std::vector<std::string>& metricNames() const override { return metrics_; }
   void check(const Patches& patches) const override { checked(patches); }
   PointResult run(const Patches& patches, bool keep_summaries) const override {
-    PointTimer timer;
-    PointResult r;
-    r.metrics.assign(metrics_.size(), kNaN);
-    bool failed = false, stopped = false;
-    try {
+    PointRun p(metrics_.size());
+    p.attempt("", [&] {
       const StewartScenarioConfig cfg = checked(patches);
       // Bullet's Dantzig LCP solver reports failure through a global flag (s_error in
       // btDantzigLCP.cpp, written and read by every solve): two such worlds stepping at
@@ -276,15 +286,13 @@ class StewartSweep final : public SweepScenario {
       if (cfg.solver == engine::ConstraintSolverType::kMlcpDantzig) dantzig_lock.lock();
       for (std::size_t i = 0; i < runs_.size(); ++i) {
         const RunName& rn = runs_[i];
-        double* m = &r.metrics[kPerRun * i];
-        try {
+        double* m = p.metrics(i, kPerRun);
+        const bool ran = p.attempt(rn.prefix, [&] {
           const StewartRunResult res = runStewart(cfg, rn.set, rn.run, {}, nullptr, /*show_progress=*/false);
           const Json& s = res.summary;
           const bool completed = s["outcome"] == "completed";
-          if (!completed) {
-            stopped = true;
-            addReason(r, rn.prefix, s["stop_reason"].is_string() ? s["stop_reason"].get<std::string>() : "stopped");
-          }
+          if (!completed)
+            p.stopped(rn.prefix, s["stop_reason"].is_string() ? s["stop_reason"].get<std::string>() : "stopped");
           m[0] = completed ? 1.0 : 0.0;
           m[1] = num(s["stopped_at_s"]);
           m[2] = numAt(s, {"convergence", "to_1_percent_of_initial_error_s", "overall"});
@@ -298,31 +306,24 @@ class StewartSweep final : public SweepScenario {
           m[5] = roundForOutput(iae);
           m[6] = numAt(s, {"forces", "commanded_max_abs_N"});
           m[7] = numAt(s, {"forces", "saturation", "steps_any_leg"});
-          if (keep_summaries) r.summaries.emplace_back(rn.set + "/" + rn.run + "/summary.json", s);
-        } catch (const std::exception& e) {
-          failed = true;
-          m[0] = 0.0;
-          addReason(r, rn.prefix, e.what());
-        }
+          if (keep_summaries) p.result().summaries.emplace_back(rn.set + "/" + rn.run + "/summary.json", s);
+        });
+        if (!ran) m[0] = 0.0;
       }
       // TCAC minus AC, 1 % convergence time, per gain set that ran both.
+      std::vector<double>& metrics = p.result().metrics;
       std::size_t col = kPerRun * runs_.size();
       for (const auto& set : differences_) {
         double t_tcac = kNaN, t_ac = kNaN;
         for (std::size_t i = 0; i < runs_.size(); ++i) {
           if (runs_[i].set != set) continue;
-          if (runs_[i].run == "tcac") t_tcac = r.metrics[kPerRun * i + 2];
-          if (runs_[i].run == "ac") t_ac = r.metrics[kPerRun * i + 2];
+          if (runs_[i].run == "tcac") t_tcac = metrics[kPerRun * i + 2];
+          if (runs_[i].run == "ac") t_ac = metrics[kPerRun * i + 2];
         }
-        r.metrics[col++] = roundForOutput(t_tcac - t_ac);
+        metrics[col++] = roundForOutput(t_tcac - t_ac);
       }
-    } catch (const std::exception& e) {
-      failed = true;
-      addReason(r, "", e.what());
-    }
-    setOutcome(r, failed, stopped);
-    timer.finish(r);
-    return r;
+    });
+    return p.finish();
   }
 
  private:
