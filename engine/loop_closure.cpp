@@ -385,8 +385,7 @@ void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
       const int dof = b.getLink(l).m_dofOffset;
       b.setJointPos(l, b.getJointPos(l) + dx(body.offset + 6 + dof - body.bt_first));
     }
-    b.forwardKinematics(w2l, lo);
-    b.updateCollisionObjectWorldTransforms(w2l, lo);
+    refreshWorldTransforms(b, w2l, lo);
   }
 }
 

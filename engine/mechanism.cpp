@@ -381,21 +381,16 @@ Mechanism::Configuration Mechanism::configuration() const {
 }
 
 void Mechanism::setConfiguration(const Configuration& c) {
-  btAlignedObjectArray<btQuaternion> w2l;
-  btAlignedObjectArray<btVector3> lo;
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     btMultiBody& b = bodies_[k].bullet();
     b.setBaseWorldTransform(c[k].first);
     for (int l = 0; l < b.getNumLinks(); ++l)
       if (b.getLink(l).m_dofCount == 1) b.setJointPos(l, c[k].second[static_cast<std::size_t>(l)]);
-    b.forwardKinematics(w2l, lo);
-    b.updateCollisionObjectWorldTransforms(w2l, lo);
+    bodies_[k].refreshWorldTransforms();
   }
 }
 
 LoopAssemblyReport Mechanism::assembleAt(const Eigen::VectorXd& q_actuated) {
-  btAlignedObjectArray<btQuaternion> w2l;
-  btAlignedObjectArray<btVector3> lo;
   for (int i = 0; i < numActuated(); ++i) {
     const auto [b, l] = actuated_dof_[static_cast<std::size_t>(i)];
     bodies_[static_cast<std::size_t>(b)].bullet().setJointPos(l, q_actuated(i));
@@ -406,8 +401,7 @@ LoopAssemblyReport Mechanism::assembleAt(const Eigen::VectorXd& q_actuated) {
     b.setBaseOmega(btVector3(0, 0, 0));
     for (int l = 0; l < b.getNumLinks(); ++l)
       if (b.getLink(l).m_dofCount == 1) b.setJointVel(l, 0.0);
-    b.forwardKinematics(w2l, lo);
-    b.updateCollisionObjectWorldTransforms(w2l, lo);
+    mb.refreshWorldTransforms();
   }
   if (!loops_) return {};
   std::vector<int> held;

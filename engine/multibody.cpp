@@ -61,8 +61,17 @@ void MultiBody::setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) 
     body_->setJointPos(dof_links_[static_cast<std::size_t>(i)], q(i));
     body_->setJointVel(dof_links_[static_cast<std::size_t>(i)], qdot(i));
   }
-  body_->forwardKinematics(scratch_world_to_local_, scratch_local_origin_);
-  body_->updateCollisionObjectWorldTransforms(scratch_world_to_local_, scratch_local_origin_);
+  refreshWorldTransforms();
+}
+
+void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
+                            btAlignedObjectArray<btVector3>& local_origin) {
+  body.forwardKinematics(world_to_local, local_origin);
+  body.updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+}
+
+void MultiBody::refreshWorldTransforms() {
+  engine::refreshWorldTransforms(*body_, scratch_world_to_local_, scratch_local_origin_);
 }
 
 void MultiBody::addJointEfforts(const Eigen::VectorXd& tau) {

@@ -24,6 +24,13 @@ namespace fbsim::engine {
 
 class World;
 
+/// Recomputes the cached link and collider world transforms of `body` from its base pose
+/// and joint positions (after they were set by hand; a step keeps them current itself).
+/// `world_to_local` and `local_origin` are Bullet's scratch arrays (reused, no allocation
+/// once sized).
+void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
+                            btAlignedObjectArray<btVector3>& local_origin);
+
 struct LinkInfo {
   std::string name;
   int bt_link = -1;                                          ///< Bullet link index, -1 for the base
@@ -57,6 +64,8 @@ class MultiBody {
   /// Sets q and q' and updates the cached link transforms.
   /// @throws std::invalid_argument on a size mismatch or non-finite values.
   void setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot);
+  /// refreshWorldTransforms with this body's scratch arrays.
+  void refreshWorldTransforms();
   /// Adds generalized efforts (N m or N) to the movable joints for the next step
   /// (Bullet clears them after every step). @throws std::invalid_argument on size.
   void addJointEfforts(const Eigen::VectorXd& tau);
@@ -73,7 +82,7 @@ class MultiBody {
 
  private:
   btMultiBody* body_;
-  // Scratch for Bullet's kinematics updates in setState (kept to avoid allocating per call).
+  // Scratch for Bullet's kinematics updates (kept to avoid allocating per call).
   btAlignedObjectArray<btQuaternion> scratch_world_to_local_;
   btAlignedObjectArray<btVector3> scratch_local_origin_;
   std::vector<LinkInfo> links_;
