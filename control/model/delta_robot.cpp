@@ -1,5 +1,7 @@
 #include "control/model/delta_robot.hpp"
 
+#include "control/model/leg_velocity_map.hpp"
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -30,13 +32,6 @@ void checkArm(int arm, const char* who) {
 
 void requirePositive(double v, const char* field) {
   if (!std::isfinite(v) || !(v > 0.0)) throwSpatialRobotParameterError(kRobot, field, "must be finite and > 0 (got " + num(v) + ")");
-}
-
-// sigma_min / sigma_max of a 3x3 matrix (0 for the zero matrix).
-double inverseCondition(const Eigen::Matrix3d& M) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M);
-  const Eigen::Vector3d s = svd.singularValues();
-  return s[0] > 0.0 ? s[2] / s[0] : 0.0;
 }
 
 }  // namespace
@@ -218,7 +213,7 @@ DeltaSingularityMeasures deltaSingularityMeasures(const DeltaParameters& p, cons
     }
     U.row(i) = s.transpose() / s.norm();
   }
-  m.type2 = inverseCondition(U);
+  m.type2 = inverseConditionNumber<3>(U);
   return m;
 }
 
@@ -229,8 +224,7 @@ Eigen::Matrix3d deltaForwardJacobian(const DeltaParameters& p, const Eigen::Vect
     throw SpatialRobotSingularityError("deltaForwardJacobian: Type II singularity at x = " + vec3(x) + ", theta = " +
                                        vec3(theta) + " (measure " + num(m.type2) + " < " + num(min_type2) + ")");
   const DeltaVelocityJacobians J = deltaVelocityJacobians(p, x, theta);
-  const Eigen::Matrix3d Jf = J.A.fullPivLu().solve(J.B);
-  return Jf;
+  return forwardFromLegRows<3>(J.A, J.B);
 }
 
 Eigen::Matrix3d deltaInverseJacobian(const DeltaParameters& p, const Eigen::Vector3d& x, const Eigen::Vector3d& theta,
@@ -241,9 +235,7 @@ Eigen::Matrix3d deltaInverseJacobian(const DeltaParameters& p, const Eigen::Vect
                                        " at x = " + vec3(x) + ", theta = " + vec3(theta) + " (measure " + num(m.type1) +
                                        " < " + num(min_type1) + ")");
   const DeltaVelocityJacobians J = deltaVelocityJacobians(p, x, theta);
-  Eigen::Matrix3d K;
-  for (int i = 0; i < 3; ++i) K.row(i) = J.A.row(i) / J.B(i, i);
-  return K;
+  return inverseFromLegRows<3>(J.A, J.B);
 }
 
 std::string deltaShoulderJointName(int arm) {

@@ -1,5 +1,7 @@
 #include "control/model/rotary_hexapod.hpp"
 
+#include "control/model/leg_velocity_map.hpp"
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -35,12 +37,6 @@ void checkLeg(int leg, const char* who) {
 void requirePositive(double v, const char* field) {
   if (!std::isfinite(v) || !(v > 0.0))
     throwSpatialRobotParameterError(kRobot, field, "must be finite and > 0 (got " + num(v) + ")");
-}
-
-double inverseCondition(const RotaryHexapodMatrix6& M) {
-  const Eigen::JacobiSVD<RotaryHexapodMatrix6> svd(M);
-  const RotaryHexapodVector6 s = svd.singularValues();
-  return s[0] > 0.0 ? s[5] / s[0] : 0.0;
 }
 
 double wrapToPi(double a) {
@@ -235,7 +231,7 @@ RotaryHexapodForwardResult rotaryHexapodForwardKinematics(const RotaryHexapodPar
       J.block<1, 3>(k, 0) = u.transpose();
       J.block<1, 3>(k, 3) = r.col(k).cross(u).transpose() / p.platform_radius;  // scaled: dimensionless columns
     }
-    const double rc = inverseCondition(J);
+    const double rc = inverseConditionNumber<6>(J);
     if (!(rc >= opt.min_rcond))
       throw SpatialRobotSingularityError("rotaryHexapodForwardKinematics: singular Newton matrix at iterate " +
                                          std::to_string(it) + " pose " + vec6(poseOf(x, R)) + " (sigma_min/sigma_max = " +
@@ -306,7 +302,7 @@ RotaryHexapodSingularityMeasures rotaryHexapodSingularityMeasures(const RotaryHe
     U.block<1, 3>(k, 0) = u.transpose();
     U.block<1, 3>(k, 3) = r.col(k).cross(u).transpose() / p.platform_radius;
   }
-  m.type2 = inverseCondition(U);
+  m.type2 = inverseConditionNumber<6>(U);
   return m;
 }
 
@@ -317,8 +313,7 @@ RotaryHexapodMatrix6 rotaryHexapodForwardJacobian(const RotaryHexapodParameters&
     throw SpatialRobotSingularityError("rotaryHexapodForwardJacobian: Type II singularity at pose " + vec6(pose) +
                                        " (measure " + num(m.type2) + " < " + num(min_type2) + ")");
   const RotaryHexapodVelocityJacobians J = rotaryHexapodVelocityJacobians(p, pose, alpha);
-  const RotaryHexapodMatrix6 Jf = J.A.fullPivLu().solve(J.B);
-  return Jf;
+  return forwardFromLegRows<6>(J.A, J.B);
 }
 
 RotaryHexapodMatrix6 rotaryHexapodInverseJacobian(const RotaryHexapodParameters& p, const RotaryHexapodVector6& pose,
@@ -329,9 +324,7 @@ RotaryHexapodMatrix6 rotaryHexapodInverseJacobian(const RotaryHexapodParameters&
                                        std::to_string(m.type1_leg + 1) + " at pose " + vec6(pose) + " (measure " +
                                        num(m.type1) + " < " + num(min_type1) + ")");
   const RotaryHexapodVelocityJacobians J = rotaryHexapodVelocityJacobians(p, pose, alpha);
-  RotaryHexapodMatrix6 K;
-  for (int k = 0; k < 6; ++k) K.row(k) = J.A.row(k) / J.B(k, k);
-  return K;
+  return inverseFromLegRows<6>(J.A, J.B);
 }
 
 RotaryHexapodMatrix6 rotaryHexapodTwistFromPoseRate(const RotaryHexapodVector6& pose) {
