@@ -471,7 +471,9 @@ Eigen::VectorXd Mechanism::assembleAtTaskPose(const Eigen::VectorXd& x_task) {
     for (; it < options_.assembly_iterations; ++it) {
       const Eigen::VectorXd phi = loops_->residual();
       const Eigen::VectorXd rt = taskResidual(p_des, rpy_des);
-      err = std::max(phi.cwiseAbs().maxCoeff(), rt.cwiseAbs().maxCoeff());
+      // The loops by loopClosureError's measure (each cut joint's residual norm), as
+      // assemble() judges them: the tolerance bounds what a caller then reads.
+      err = std::max(loops_->positionError(), rt.cwiseAbs().maxCoeff());
       if (err <= options_.assembly_tolerance) break;
       Eigen::MatrixXd J(phi.size() + rt.size(), n_);
       const Eigen::MatrixXd Jl = loops_->jacobian();
