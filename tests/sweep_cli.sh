@@ -91,52 +91,52 @@ case "$case_name" in
     [ $rc -eq 0 ] || fail "mpirun -n 4 --jobs 0 exited $rc: $out"
     run "$SWEEP" "$DATA/tiny_mixed.json" --jobs 1 --out mixed_ref
     same_tree mixed_ref mixed_mpi
+    # interrupt_sweep WHAT: starts the slow sweep on 2 ranks into int/, waits for two
+    # finished points, sends the signal (WHAT: "group": SIGINT to the job's process group,
+    # the subshell and mpirun, which passes SIGTERM on; "rank1": SIGTERM to rank 1 alone),
+    # waits; then checks rank 0 stopped cleanly: non-zero exit, its message, no --out, no
+    # staging folder, the journal holds fewer than all points.
+    journal=.int.fbsim-sweep-journal
+    interrupt_sweep() {
+      rm -rf int $journal
+      mpi_run 2 "$DATA/slow_arm2_100s.json" --out int > bg.txt 2>&1 &
+      background_pid=$!
+      for _ in $(seq 1 1000); do
+        [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
+        sleep 0.02
+      done
+      if [ "$1" = group ]; then
+        kill -INT -- -$background_pid
+      else
+        local worker="" p
+        for p in $(pgrep -f "sweep_mpi $DATA/slow_arm2_100s.json"); do
+          tr '\0' '\n' < /proc/$p/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && worker=$p
+        done
+        [ -n "$worker" ] || fail "rank 1's process not found"
+        kill -TERM "$worker"
+      fi
+      wait $background_pid
+      rc=$?
+      background_pid=
+      [ $rc -ne 0 ] || fail "interrupted mpirun ($1) exited 0: $(cat bg.txt)"
+      grep -q "interrupted by SIG" bg.txt || fail "rank 0 did not stop cleanly ($1): $(cat bg.txt)"
+      [ ! -e int ] || fail "--out exists after the interruption ($1)"
+      ls -a | grep -q "fbsim-staging" && fail "a staging folder was left ($1): $(ls -a)"
+      done_before=$(wc -l < $journal/points.jsonl)
+      [ "$done_before" -lt 24 ] || fail "the sweep finished before the interruption ($1)"
+    }
+    run "$SWEEP" "$DATA/slow_arm2_100s.json" --jobs 2 --out int_ref
     # SIGINT to mpirun (it sends SIGTERM to the ranks): rank 0 keeps the journal and removes
     # its staging folder, every rank ends; --resume on another number of ranks finishes it.
-    mpi_run 2 "$DATA/slow_arm2_100s.json" --out int > bg.txt 2>&1 &
-    background_pid=$!
-    journal=.int.fbsim-sweep-journal
-    for _ in $(seq 1 1000); do
-      [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
-      sleep 0.02
-    done
-    kill -INT -- -$background_pid  # the job's process group: the subshell and mpirun
-    wait $background_pid
-    rc=$?
-    background_pid=
-    [ $rc -ne 0 ] || fail "interrupted mpirun exited 0: $(cat bg.txt)"
-    grep -q "interrupted by SIG" bg.txt || fail "rank 0 did not stop cleanly: $(cat bg.txt)"
-    [ ! -e int ] || fail "--out exists after the interruption"
-    ls -a | grep -q "fbsim-staging" && fail "a staging folder was left: $(ls -a)"
-    done_before=$(wc -l < $journal/points.jsonl)
-    [ "$done_before" -lt 24 ] || fail "the sweep finished before the interruption"
+    interrupt_sweep group
     run mpi_run 3 "$DATA/slow_arm2_100s.json" --resume --out int
     [ $rc -eq 0 ] || fail "--resume under mpirun -n 3 exited $rc: $out"
-    run "$SWEEP" "$DATA/slow_arm2_100s.json" --jobs 2 --out int_ref
     same_tree int_ref int
     grep -q "\"points_resumed\": $done_before" int/timing.json || fail "timing.json: $(cat int/timing.json)"
     # SIGTERM to one worker rank only: its point stops, rank 0 is told and stops the whole
-    # sweep the same way (journal kept, no --out, its own message), every rank ends.
-    rm -rf int .int.fbsim-sweep-journal
-    mpi_run 2 "$DATA/slow_arm2_100s.json" --out int > bg.txt 2>&1 &
-    background_pid=$!
-    for _ in $(seq 1 1000); do
-      [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
-      sleep 0.02
-    done
-    worker=""
-    for p in $(pgrep -f "sweep_mpi $DATA/slow_arm2_100s.json"); do
-      tr '\0' '\n' < /proc/$p/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && worker=$p
-    done
-    [ -n "$worker" ] || fail "rank 1's process not found"
-    kill -TERM "$worker"
-    wait $background_pid
-    rc=$?
-    background_pid=
-    [ $rc -ne 0 ] || fail "mpirun exited 0 after SIGTERM to rank 1: $(cat bg.txt)"
-    grep -q "interrupted by SIGTERM" bg.txt || fail "rank 0 did not stop cleanly after SIGTERM to rank 1: $(cat bg.txt)"
-    [ ! -e int ] || fail "--out exists after rank 1's interruption"
-    [ "$(wc -l < $journal/points.jsonl)" -lt 24 ] || fail "the sweep finished although rank 1 was stopped"
+    # sweep the same way, every rank ends.
+    interrupt_sweep rank1
+    grep -q "interrupted by SIGTERM" bg.txt || fail "rank 0 names another signal: $(cat bg.txt)"
     run mpi_run 2 "$DATA/slow_arm2_100s.json" --resume --out int
     [ $rc -eq 0 ] || fail "--resume after rank 1's interruption exited $rc: $out"
     same_tree int_ref int
