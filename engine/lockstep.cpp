@@ -90,21 +90,7 @@ LockstepStep JointLockstep::advanceWithFunction(const Eigen::VectorXd& tau_comma
 }
 
 LockstepStep JointLockstep::apply(LockstepStep step) {
-  if (step.disturbance.size() != step.tau_actuator.size())
-    throw std::invalid_argument("JointLockstep: disturbance has the wrong size");
-  if (!step.tau_command.allFinite() || !step.disturbance.allFinite()) {
-    std::ostringstream os;
-    os << "non-finite effort at t = " << step.t << " s (command " << step.tau_command.transpose() << ", disturbance "
-       << step.disturbance.transpose() << ")";
-    throw SimulationError(os.str());
-  }
-  body_.addJointEfforts(step.tau_actuator + step.disturbance);
-  world_.step();
-  if (!body_.q().allFinite() || !body_.qdot().allFinite()) {
-    std::ostringstream os;
-    os << "state became non-finite at t = " << world_.time() << " s";
-    throw SimulationError(os.str());
-  }
+  applyInPlace(step);
   return step;
 }
 
