@@ -181,7 +181,10 @@ StewartParamVector computeAdaptationSignal(const StewartRegressor& Y_q, const St
 }
 
 double computeInverseJacobianInfNorm(const StewartMatrix6& J_L_q) {
-  const double cond = computeConditionNumber(J_L_q);
+  return computeInverseJacobianInfNorm(J_L_q, computeConditionNumber(J_L_q));
+}
+
+double computeInverseJacobianInfNorm(const StewartMatrix6& J_L_q, double cond) {
   if (!std::isfinite(cond) || cond > 1.0 / std::numeric_limits<double>::epsilon()) {
     throw std::domain_error("computeInverseJacobianInfNorm: J_L_q is singular (cond = " +
                             std::to_string(cond) + ")");

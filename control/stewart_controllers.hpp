@@ -348,6 +348,10 @@ StewartParamVector computeAdaptationSignal(const StewartRegressor& Y_q, const St
 /// (||J^{-1}||_inf <= zeta_J). Equals the induced 1-norm of J_L^{-1}.
 /// @throws std::domain_error if J_L_q is singular to working precision.
 double computeInverseJacobianInfNorm(const StewartMatrix6& J_L_q);
+/// The same with cond(J_L_q) already known (computeConditionNumber(J_L_q), e.g. the
+/// controller's StewartControllerOutput::condition_number_J_L of the same matrix): the
+/// same result without a second SVD.
+double computeInverseJacobianInfNorm(const StewartMatrix6& J_L_q, double condition_number);
 
 /// Induced infinity norm (max row sum) of Y, Assumption 4 (||Y||_inf <= zeta_Y).
 double computeRegressorInfNorm(const StewartRegressor& Y_q);

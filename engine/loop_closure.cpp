@@ -263,6 +263,12 @@ double LoopClosure::velocityError() const {
 
 Eigen::VectorXd LoopClosure::residual() const {
   Eigen::VectorXd phi(rows_);
+  residualInto(phi);
+  return phi;
+}
+
+void LoopClosure::residualInto(Eigen::VectorXd& phi) const {
+  phi.resize(rows_);
   LoopConstraintRow rows[6];
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const auto& c = constraints_[k];
@@ -273,13 +279,18 @@ Eigen::VectorXd LoopClosure::residual() const {
     loopConstraintRows(c, rows);
     for (int r = 0; r < rowCount(c.kind); ++r) phi(row_offset_[k] + r) = rows[r].error;
   }
-  return phi;
 }
 
 Eigen::MatrixXd LoopClosure::jacobian() const {
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rows_, n_);
-  Scratch s;
-  std::vector<btScalar> row;
+  Eigen::MatrixXd J;
+  jacobianInto(J);
+  return J;
+}
+
+void LoopClosure::jacobianInto(Eigen::MatrixXd& J) const {
+  J.setZero(rows_, n_);
+  Workspace& s = ws_;
+  std::vector<btScalar>& row = ws_.row;
   LoopConstraintRow rows[6];
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const auto& c = constraints_[k];
@@ -317,20 +328,24 @@ Eigen::MatrixXd LoopClosure::jacobian() const {
       }
     }
   }
-  return J;
 }
 
 Eigen::VectorXd LoopClosure::velocities() const {
   Eigen::VectorXd v(n_);
+  velocitiesInto(v);
+  return v;
+}
+
+void LoopClosure::velocitiesInto(Eigen::VectorXd& v) const {
+  v.resize(n_);
   for (const auto& body : bodies_) {
     const btScalar* bv = body.body->getVelocityVector();
     for (int j = 0; j < body.size; ++j) v(body.offset + j) = bv[body.bt_first + j];
   }
-  return v;
 }
 
 void LoopClosure::refreshInertias() {
-  Scratch s;
+  Workspace& s = ws_;
   for (auto& body : bodies_) {
     // dt = 0: the articulated-body inertias at the current positions are computed and
     // cached for calcAccelerationDeltasMultiDof; velocities are not changed and the
@@ -340,9 +355,16 @@ void LoopClosure::refreshInertias() {
 }
 
 Eigen::MatrixXd LoopClosure::inverseMassTimesJacobianT(const Eigen::MatrixXd& J) {
-  Eigen::MatrixXd MinvJt = Eigen::MatrixXd::Zero(n_, J.rows());
-  Scratch s;
-  std::vector<btScalar> force, accel;
+  Eigen::MatrixXd MinvJt;
+  inverseMassTimesJacobianTInto(J, MinvJt);
+  return MinvJt;
+}
+
+void LoopClosure::inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen::MatrixXd& MinvJt) {
+  MinvJt.setZero(n_, J.rows());
+  Workspace& s = ws_;
+  std::vector<btScalar>& force = ws_.force;
+  std::vector<btScalar>& accel = ws_.accel;
   for (const auto& body : bodies_) {
     const btMultiBody& b = *body.body;
     const auto full = static_cast<std::size_t>(6 + b.getNumDofs());
@@ -358,12 +380,11 @@ Eigen::MatrixXd LoopClosure::inverseMassTimesJacobianT(const Eigen::MatrixXd& J)
       for (int j = 0; j < body.size; ++j) MinvJt(body.offset + j, r) = accel[static_cast<std::size_t>(body.bt_first + j)];
     }
   }
-  return MinvJt;
 }
 
 void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
-  btAlignedObjectArray<btQuaternion> w2l;
-  btAlignedObjectArray<btVector3> lo;
+  btAlignedObjectArray<btQuaternion>& w2l = ws_.w2l;
+  btAlignedObjectArray<btVector3>& lo = ws_.lo;
   for (const auto& body : bodies_) {
     btMultiBody& b = *body.body;
     if (!b.hasFixedBase()) {
@@ -391,13 +412,21 @@ void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
 }
 
 void LoopClosure::applyVelocityStep(const Eigen::VectorXd& dv) {
-  std::vector<btScalar> delta;
+  std::vector<btScalar>& delta = ws_.force;
   for (const auto& body : bodies_) {
     btMultiBody& b = *body.body;
     delta.assign(static_cast<std::size_t>(6 + b.getNumDofs()), 0.0);
     for (int j = 0; j < body.size; ++j) delta[static_cast<std::size_t>(body.bt_first + j)] = dv(body.offset + j);
     b.applyDeltaVeeMultiDof(delta.data(), 1.0);
   }
+}
+
+void LoopClosure::factor(const Eigen::MatrixXd& W) {
+  ldlt_.compute(W);
+  // J M^-1 J^T is positive definite exactly when the rows of J are independent.
+  const double scale = W.diagonal().cwiseAbs().maxCoeff();
+  if (ldlt_.info() != Eigen::Success || !(ldlt_.vectorD().minCoeff() > 1e-12 * scale))
+    throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
 }
 
 LoopProjectionReport LoopClosure::project(LoopProjection mode) {
@@ -415,16 +444,21 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     throw LoopClosureError(os.str());
   }
   refreshInertias();
-  Eigen::MatrixXd J = activeOf(jacobian());
-  Eigen::MatrixXd MinvJt = inverseMassTimesJacobianT(J);
-  auto factor = [&](const Eigen::MatrixXd& W) {
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(W);
-    // J M^-1 J^T is positive definite exactly when the rows of J are independent.
-    const double scale = W.diagonal().cwiseAbs().maxCoeff();
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * scale))
-      throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
-    return ldlt;
+  // J_ and MinvJt_ hold the active rows (all of them unless dropRedundantRows removed some).
+  auto fillJacobian = [&]() {
+    if (all_active_) {
+      jacobianInto(J_);
+    } else {
+      J_ = activeOf(jacobian());
+    }
   };
+  auto active = [&](const Eigen::VectorXd& stacked) -> const Eigen::VectorXd& {
+    if (all_active_) return stacked;
+    dx_ = activeOf(stacked);  // dx_ is free here: it is written after this is used
+    return dx_;
+  };
+  fillJacobian();
+  inverseMassTimesJacobianTInto(J_, MinvJt_);
   // Largest per-constraint norm of a stacked residual (the unused rows of dropped,
   // redundant constraints are measured too: they follow the others).
   auto worst = [&](const Eigen::VectorXd& r) { return worstOf(r); };
@@ -432,15 +466,18 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // point are kept: the residual after one Bullet step is ~1e-4 m, so each iteration
   // shrinks it by about that factor relative to the chain's size and two iterations reach
   // rounding, without refilling the Jacobian in between.
-  Eigen::VectorXd phi = residual();
+  residualInto(phi_);
   double err = report.position_error_before;
   if (err > options_.position_tolerance) {
-    const auto ldlt = factor(J * MinvJt);
+    W_.noalias() = J_ * MinvJt_;
+    factor(W_);
     while (err > options_.position_tolerance && report.iterations < options_.max_iterations) {
-      applyPositionStep(-MinvJt * ldlt.solve(activeOf(phi)));
+      lambda_ = ldlt_.solve(active(phi_));
+      dx_.noalias() = -MinvJt_ * lambda_;
+      applyPositionStep(dx_);
       ++report.iterations;
-      phi = residual();
-      err = worst(phi);
+      residualInto(phi_);
+      err = worst(phi_);
     }
     if (err > options_.position_tolerance * 10.0) {
       std::ostringstream os;
@@ -449,25 +486,32 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
       throw LoopClosureError(os.str());
     }
     // The velocity constraint is the one at the new positions.
-    J = activeOf(jacobian());
-    MinvJt = inverseMassTimesJacobianT(J);
+    fillJacobian();
+    inverseMassTimesJacobianTInto(J_, MinvJt_);
   }
   report.position_error_after = err;
   if (all_active_) {
-    const Eigen::VectorXd Jv = J * velocities();
-    report.velocity_error_before = report.velocity_error_after = worst(Jv);
+    velocitiesInto(v_);
+    Jv_.noalias() = J_ * v_;
+    report.velocity_error_before = report.velocity_error_after = worst(Jv_);
     if (mode == LoopProjection::kPositionsAndVelocities) {
-      const auto ldlt = factor(J * MinvJt);
-      applyVelocityStep(-MinvJt * ldlt.solve(Jv));
-      report.velocity_error_after = worst(J * velocities());
+      W_.noalias() = J_ * MinvJt_;
+      factor(W_);
+      lambda_ = ldlt_.solve(Jv_);
+      dx_.noalias() = -MinvJt_ * lambda_;
+      applyVelocityStep(dx_);
+      velocitiesInto(v_);
+      Jv_.noalias() = J_ * v_;
+      report.velocity_error_after = worst(Jv_);
     }
     return report;
   }
   const Eigen::MatrixXd J_all = jacobian();
   report.velocity_error_before = report.velocity_error_after = worst(J_all * velocities());
   if (mode == LoopProjection::kPositionsAndVelocities) {
-    const auto ldlt = factor(J * MinvJt);
-    applyVelocityStep(-MinvJt * ldlt.solve(J * velocities()));
+    W_.noalias() = J_ * MinvJt_;
+    factor(W_);
+    applyVelocityStep(-MinvJt_ * ldlt_.solve(J_ * velocities()));
     report.velocity_error_after = worst(J_all * velocities());
   }
   return report;

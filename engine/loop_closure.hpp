@@ -36,7 +36,13 @@
 
 #include "engine/multibody.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+
+#include <LinearMath/btAlignedObjectArray.h>
+#include <LinearMath/btMatrix3x3.h>
+#include <LinearMath/btQuaternion.h>
+#include <LinearMath/btVector3.h>
 
 #include <string>
 #include <vector>
@@ -208,6 +214,14 @@ class LoopClosure {
   int bodyIndex(const btMultiBody* b) const;
   void refreshInertias();
   void applyVelocityStep(const Eigen::VectorXd& dv);
+  // The same computations as residual(), jacobian(), velocities() and
+  // inverseMassTimesJacobianT(), written into `out` (sized once, no allocation after).
+  void residualInto(Eigen::VectorXd& out) const;
+  void jacobianInto(Eigen::MatrixXd& J) const;
+  void velocitiesInto(Eigen::VectorXd& v) const;
+  void inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen::MatrixXd& MinvJt);
+  // Factorises W = J M^-1 J^T into ldlt_. @throws LoopClosureError when rank deficient.
+  void factor(const Eigen::MatrixXd& W);
 
   double worstOf(const Eigen::VectorXd& stacked) const;  // largest per-constraint norm
   Eigen::VectorXd activeOf(const Eigen::VectorXd& stacked) const;
@@ -222,6 +236,21 @@ class LoopClosure {
   std::vector<Body> bodies_;
   std::vector<std::pair<int, int>> constraint_bodies_;  // body indices of a and b
   int n_ = 0;
+
+  // Workspace of project() and the kinematics calls (Bullet's scratch arrays, per-row
+  // buffers, the stacked matrices): kept between calls so a step allocates nothing.
+  struct Workspace {
+    btAlignedObjectArray<btScalar> r;
+    btAlignedObjectArray<btVector3> v;
+    btAlignedObjectArray<btMatrix3x3> m;
+    btAlignedObjectArray<btQuaternion> w2l;
+    btAlignedObjectArray<btVector3> lo;
+    std::vector<btScalar> row, force, accel;
+  };
+  mutable Workspace ws_;
+  Eigen::MatrixXd J_, MinvJt_, W_;
+  Eigen::VectorXd phi_, v_, Jv_, lambda_, dx_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
 };
 
 }  // namespace fbsim::engine

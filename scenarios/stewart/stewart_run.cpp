@@ -252,6 +252,7 @@ struct StewartRun : StewartRunStats {
   StewartMatrix6 J_given = StewartMatrix6::Identity();
   control::StewartRegressor Y = control::StewartRegressor::Zero();
   // The model's q'' of the previous step and the q' it started from (has_pending: set).
+  std::vector<double> csv_row;  // the CSV row being written
   bool has_pending = false;
   StewartVector6 pending_accel = StewartVector6::Zero(), pending_qdot = StewartVector6::Zero();
 
@@ -282,7 +283,9 @@ struct StewartRun : StewartRunStats {
   max_loop = std::max(max_loop, loop);
   // A run that leaves the valid range is stopped here and reported as such: the data
   // up to this sample are kept, the summary says why and when.
-  {
+  // (The message is only formatted when a rule fires: no stream on the step path.)
+  if (!s.q.allFinite() || !s.qdot.allFinite() || e.cwiseAbs().maxCoeff() > config.divergence_limit ||
+      s.q(2) + geometry.neutral_height < 0.0 || loop > config.loop_error_limit) {
     std::ostringstream why;
     if (!s.q.allFinite() || !s.qdot.allFinite()) {
       why << "the state became non-finite";
@@ -342,7 +345,10 @@ struct StewartRun : StewartRunStats {
     ++steps_near_singular;
     if (!first_near_singular) first_near_singular = t;
   }
-  zeta_J = std::max(zeta_J, control::computeInverseJacobianInfNorm(kin.J_L_q));
+  // cond(J_L) is the controller's, of J_given: the same matrix unless a fault changed it,
+  // then the same SVD is not computed twice.
+  zeta_J = std::max(zeta_J, J_given == kin.J_L_q ? control::computeInverseJacobianInfNorm(kin.J_L_q, cond)
+                                                 : control::computeInverseJacobianInfNorm(kin.J_L_q));
   zeta_Y = std::max(zeta_Y, control::computeRegressorInfNorm(Y));
   for (int i = 0; i < 6; ++i) {
     leg_min = std::min(leg_min, kin.L(i));
@@ -374,7 +380,9 @@ struct StewartRun : StewartRunStats {
   }
 
   if (csv && k % config.csv_stride == 0) {
-    std::vector<double> row{t};
+    std::vector<double>& row = csv_row;  // reused: no allocation per row
+    row.clear();
+    row.push_back(t);
     for (int a = 0; a < 6; ++a) row.push_back(s.q(a));
     for (int a = 0; a < 6; ++a) row.push_back(q_des(a));
     for (int i = 0; i < 6; ++i) row.push_back(kin.L(i));
