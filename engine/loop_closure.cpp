@@ -195,6 +195,34 @@ LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjection
   }
   row_offset_.push_back(rows_);
   for (int r = 0; r < rows_; ++r) active_rows_.push_back(r);
+  for (const auto& body : bodies_) {
+    BodyFrames f;
+    const auto links = static_cast<std::size_t>(body.body->getNumLinks());
+    const auto size = static_cast<std::size_t>(body.size);
+    f.R.assign(links, Eigen::Matrix3d::Identity());
+    f.c.assign(links, Eigen::Vector3d::Zero());
+    f.axis.assign(links, Eigen::Vector3d::Zero());
+    f.pivot.assign(links, Eigen::Vector3d::Zero());
+    f.M.assign(size * size, 0.0);
+    f.Minv.assign(size * size, 0.0);
+    f.jv.assign(size, Eigen::Vector3d::Zero());
+    f.jw.assign(size, Eigen::Vector3d::Zero());
+    f.Iw.assign(size, Eigen::Vector3d::Zero());
+    frames_.push_back(std::move(f));
+  }
+  updateBodyRows();
+}
+
+void LoopClosure::updateBodyRows() {
+  for (auto& f : frames_) f.rows.clear();
+  for (std::size_t i = 0; i < active_rows_.size(); ++i) {
+    const int r = active_rows_[i];
+    std::size_t k = 0;
+    while (row_offset_[k + 1] <= r) ++k;
+    const auto [a, b] = constraint_bodies_[k];
+    frames_[static_cast<std::size_t>(a)].rows.push_back(static_cast<int>(i));
+    if (b != a) frames_[static_cast<std::size_t>(b)].rows.push_back(static_cast<int>(i));
+  }
 }
 
 int LoopClosure::stackedIndex(const btMultiBody* body, int bt_dof) const {
@@ -421,6 +449,314 @@ void LoopClosure::applyVelocityStep(const Eigen::VectorXd& dv) {
   }
 }
 
+void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    btMultiBody& b = *body.body;
+    BodyFrames& f = frames_[k];
+    if (forward_kinematics) b.forwardKinematics(ws_.w2l, ws_.lo);
+    const btTransform& X_base = b.getBaseWorldTransform();
+    f.R_base = toEigen(X_base.getBasis());
+    f.c_base = toEigen(X_base.getOrigin());
+    for (int l = 0; l < b.getNumLinks(); ++l) {
+      const btMultibodyLink& link = b.getLink(l);
+      const auto ul = static_cast<std::size_t>(l);
+      f.R[ul] = toEigen(link.m_cachedWorldTransform.getBasis());
+      f.c[ul] = toEigen(link.m_cachedWorldTransform.getOrigin());
+      if (link.m_jointType == btMultibodyLink::eRevolute) {
+        f.axis[ul] = f.R[ul] * toEigen(link.getAxisTop(0));
+        f.pivot[ul] = f.c[ul] - f.R[ul] * toEigen(link.m_dVector);
+      } else if (link.m_jointType == btMultibodyLink::ePrismatic) {
+        f.axis[ul] = f.R[ul] * toEigen(link.getAxisBottom(0));
+      }
+    }
+    if (!mass) continue;
+    // M = sum over the body's parts of m J_c^T J_c + J_w^T (R I R^T) J_w (kinetic energy
+    // 1/2 v^T M v), the floating base's own part included; upper triangle, then mirrored.
+    const int s = body.size;
+    std::fill(f.M.begin(), f.M.end(), 0.0);
+    auto M = [&](int i, int j) -> double& { return f.M[static_cast<std::size_t>(i * s + j)]; };
+    if (!b.hasFixedBase()) {
+      const Eigen::Matrix3d I_W = f.R_base * toEigen(b.getBaseInertia()).asDiagonal() * f.R_base.transpose();
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) M(i, j) = I_W(i, j);
+      for (int i = 3; i < 6; ++i) M(i, i) = b.getBaseMass();
+    }
+    for (int l = 0; l < b.getNumLinks(); ++l) {
+      const auto ul = static_cast<std::size_t>(l);
+      pointJacobian(static_cast<int>(k), l, f.c[ul]);
+      const Eigen::Matrix3d I_W = f.R[ul] * toEigen(b.getLinkInertia(l)).asDiagonal() * f.R[ul].transpose();
+      const double m = b.getLinkMass(l);
+      for (int j = 0; j < s; ++j) f.Iw[static_cast<std::size_t>(j)] = I_W * f.jw[static_cast<std::size_t>(j)];
+      for (int i = 0; i < s; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        for (int j = i; j < s; ++j) {
+          const auto uj = static_cast<std::size_t>(j);
+          M(i, j) += m * f.jv[ui].dot(f.jv[uj]) + f.jw[ui].dot(f.Iw[uj]);
+        }
+      }
+    }
+    for (int i = 0; i < s; ++i)
+      for (int j = 0; j < i; ++j) M(i, j) = M(j, i);
+    // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy).
+    std::vector<double>& C = f.Minv;  // C first, then overwritten by M^-1 column by column
+    C = f.M;
+    auto Cm = [&](int i, int j) -> double& { return C[static_cast<std::size_t>(i * s + j)]; };
+    for (int j = 0; j < s; ++j) {
+      double d = Cm(j, j);
+      for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
+      if (!(d > 0.0)) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
+      d = std::sqrt(d);
+      Cm(j, j) = d;
+      for (int i = j + 1; i < s; ++i) {
+        double x = Cm(i, j);
+        for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
+        Cm(i, j) = x / d;
+      }
+    }
+    // Columns of M^-1: C C^T x = e_c. Written into M's upper-triangle-free scratch: use
+    // f.M as the output once C is complete (M itself is not needed afterwards).
+    std::vector<double>& Minv = f.M;
+    double y[64];
+    const bool small = s <= 64;
+    std::vector<double> big;
+    if (!small) big.resize(static_cast<std::size_t>(s));
+    double* yy = small ? y : big.data();
+    for (int col = 0; col < s; ++col) {
+      for (int i = 0; i < s; ++i) {
+        double x = i == col ? 1.0 : 0.0;
+        for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
+        yy[i] = x / Cm(i, i);
+      }
+      for (int i = s - 1; i >= 0; --i) {
+        double x = yy[i];
+        for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
+        yy[i] = x / Cm(i, i);
+      }
+      for (int i = 0; i < s; ++i) Minv[static_cast<std::size_t>(i * s + col)] = yy[i];
+    }
+    std::swap(f.M, f.Minv);  // f.Minv = M^-1; f.M holds the factor (not used again)
+  }
+}
+
+void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const {
+  const Body& body = bodies_[static_cast<std::size_t>(k)];
+  const BodyFrames& f = frames_[static_cast<std::size_t>(k)];
+  const btMultiBody& b = *body.body;
+  for (int j = 0; j < body.size; ++j) {
+    f.jv[static_cast<std::size_t>(j)].setZero();
+    f.jw[static_cast<std::size_t>(j)].setZero();
+  }
+  if (!b.hasFixedBase()) {
+    // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
+    const Eigen::Vector3d r = p - f.c_base;
+    for (int a = 0; a < 3; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      f.jw[ua](a) = 1.0;
+      f.jv[ua] = Eigen::Vector3d::Unit(a).cross(r);
+      f.jv[ua + 3](a) = 1.0;
+    }
+  }
+  for (int l = link; l >= 0; l = b.getParent(l)) {
+    const btMultibodyLink& L = b.getLink(l);
+    if (L.m_dofCount != 1) continue;  // fixed joint
+    const auto col = static_cast<std::size_t>(6 + L.m_dofOffset - body.bt_first);
+    const auto ul = static_cast<std::size_t>(l);
+    if (L.m_jointType == btMultibodyLink::eRevolute) {
+      f.jw[col] = f.axis[ul];
+      f.jv[col] = f.axis[ul].cross(p - f.pivot[ul]);
+    } else {
+      f.jv[col] = f.axis[ul];
+    }
+  }
+}
+
+void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
+  J.setZero(rows_, n_);
+  LoopConstraintRow rows[6];
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const auto& c = constraints_[k];
+    const int r0 = row_offset_[k];
+    const int sides[2] = {constraint_bodies_[k].first, constraint_bodies_[k].second};
+    if (c.kind == LoopConstraintKind::kPoint) {
+      for (int side = 0; side < 2; ++side) {
+        const int bi = sides[side];
+        const Body& body = bodies_[static_cast<std::size_t>(bi)];
+        const BodyFrames& f = frames_[static_cast<std::size_t>(bi)];
+        const int link = side == 0 ? c.link_a : c.link_b;
+        pointJacobian(bi, link, pivotWorld(*body.body, link, side == 0 ? c.pivot_a : c.pivot_b));
+        const double sign = side == 0 ? 1.0 : -1.0;
+        for (int j = 0; j < body.size; ++j)
+          for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + j) += sign * f.jv[static_cast<std::size_t>(j)](a);
+      }
+      continue;
+    }
+    loopConstraintRows(c, rows);
+    for (int r = 0; r < rowCount(c.kind); ++r) {
+      const LoopConstraintRow& cr = rows[r];
+      for (int side = 0; side < 2; ++side) {
+        const int bi = sides[side];
+        const Body& body = bodies_[static_cast<std::size_t>(bi)];
+        const BodyFrames& f = frames_[static_cast<std::size_t>(bi)];
+        pointJacobian(bi, side == 0 ? c.link_a : c.link_b, side == 0 ? cr.point_a : cr.point_b);
+        const double sign = side == 0 ? 1.0 : -1.0;
+        for (int j = 0; j < body.size; ++j) {
+          const auto uj = static_cast<std::size_t>(j);
+          J(r0 + r, body.offset + j) += sign * (cr.n_lin.dot(f.jv[uj]) + cr.n_ang.dot(f.jw[uj]));
+        }
+      }
+    }
+  }
+}
+
+void LoopClosure::explicitMinvJt() {
+  MinvJt_.setZero(n_, J_.rows());
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    const BodyFrames& f = frames_[k];
+    const int s = body.size, o = body.offset;
+    for (int r : f.rows)
+      for (int i = 0; i < s; ++i) {
+        double x = 0.0;
+        for (int j = 0; j < s; ++j) x += f.Minv[static_cast<std::size_t>(i * s + j)] * J_(r, o + j);
+        MinvJt_(o + i, r) = x;
+      }
+  }
+}
+
+void LoopClosure::explicitW() {
+  const auto m = J_.rows();
+  W_.setZero(m, m);
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    const BodyFrames& f = frames_[k];
+    for (int r1 : f.rows)
+      for (int r2 : f.rows) {
+        if (r2 < r1) continue;
+        double x = 0.0;
+        for (int i = 0; i < body.size; ++i) x += J_(r1, body.offset + i) * MinvJt_(body.offset + i, r2);
+        W_(r1, r2) += x;
+      }
+  }
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j < i; ++j) W_(i, j) = W_(j, i);
+}
+
+void LoopClosure::explicitFactor() {
+  // W = L diag(d) L^T, L unit lower triangular (no pivoting: W is positive definite
+  // exactly when the rows of J are independent, which the pivots d check).
+  const auto m = W_.rows();
+  L_.setZero(m, m);
+  d_.resize(m);
+  const double scale = W_.diagonal().cwiseAbs().maxCoeff();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double dj = W_(j, j);
+    for (Eigen::Index q = 0; q < j; ++q) dj -= L_(j, q) * L_(j, q) * d_(q);
+    if (!(dj > 1e-12 * scale))
+      throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
+    d_(j) = dj;
+    L_(j, j) = 1.0;
+    for (Eigen::Index i = j + 1; i < m; ++i) {
+      double x = W_(i, j);
+      for (Eigen::Index q = 0; q < j; ++q) x -= L_(i, q) * L_(j, q) * d_(q);
+      L_(i, j) = x / dj;
+    }
+  }
+}
+
+void LoopClosure::explicitSolve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  const auto m = L_.rows();
+  x = b;
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index q = 0; q < i; ++q) x(i) -= L_(i, q) * x(q);
+  for (Eigen::Index i = 0; i < m; ++i) x(i) /= d_(i);
+  for (Eigen::Index i = m - 1; i >= 0; --i)
+    for (Eigen::Index q = i + 1; q < m; ++q) x(i) -= L_(q, i) * x(q);
+}
+
+void LoopClosure::explicitJTimes(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  out.setZero(J_.rows());
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    for (int r : frames_[k].rows)
+      for (int j = 0; j < body.size; ++j) out(r) += J_(r, body.offset + j) * v(body.offset + j);
+  }
+}
+
+void LoopClosure::explicitMinvJtTimes(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  out.setZero(n_);
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    for (int i = 0; i < body.size; ++i) {
+      double y = 0.0;
+      for (int r : frames_[k].rows) y += MinvJt_(body.offset + i, r) * x(r);
+      out(body.offset + i) = -y;
+    }
+  }
+}
+
+void LoopClosure::jacobianFor(Eigen::MatrixXd& J) {
+  if (options_.algebra == LoopAlgebra::kExplicit) {
+    if (all_active_) {
+      explicitJacobianInto(J);
+    } else {
+      explicitJacobianInto(J_all_);
+      J = activeOf(J_all_);
+    }
+    return;
+  }
+  if (all_active_) {
+    jacobianInto(J);
+  } else {
+    J = activeOf(jacobian());
+  }
+}
+
+Eigen::MatrixXd LoopClosure::explicitJacobian() {
+  refreshExplicit(true, false);
+  Eigen::MatrixXd J;
+  explicitJacobianInto(J);
+  return J;
+}
+
+Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
+  refreshExplicit(true, true);
+  Eigen::MatrixXd Minv = Eigen::MatrixXd::Zero(n_, n_);
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    for (int i = 0; i < body.size; ++i)
+      for (int j = 0; j < body.size; ++j)
+        Minv(body.offset + i, body.offset + j) = frames_[k].Minv[static_cast<std::size_t>(i * body.size + j)];
+  }
+  return Minv;
+}
+
+void LoopClosure::solveVelocities(double dt, double erp) {
+  // The frames are those of Bullet's forward kinematics at the start of its step.
+  refreshExplicit(false, true);
+  if (all_active_) {
+    explicitJacobianInto(J_);
+  } else {
+    explicitJacobianInto(J_all_);
+    J_ = activeOf(J_all_);
+  }
+  explicitMinvJt();
+  residualInto(phi_);
+  velocitiesInto(v_);
+  // Target J v+ = -erp phi / dt (Bullet's Baumgarte rows, converged).
+  explicitJTimes(v_, Jv_);
+  if (all_active_) {
+    Jv_ += (erp / dt) * phi_;
+  } else {
+    Jv_ += (erp / dt) * activeOf(phi_);
+  }
+  explicitW();
+  explicitFactor();
+  explicitSolve(Jv_, lambda_);
+  explicitMinvJtTimes(lambda_, dx_);
+  applyVelocityStep(dx_);
+}
+
 void LoopClosure::factor(const Eigen::MatrixXd& W) {
   ldlt_.compute(W);
   // J M^-1 J^T is positive definite exactly when the rows of J are independent.
@@ -443,13 +779,50 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
        << " m exceeds the correctable " << options_.max_correctable_error << " m)";
     throw LoopClosureError(os.str());
   }
-  refreshInertias();
-  // J_ and MinvJt_ hold the active rows (all of them unless dropRedundantRows removed some).
-  auto fillJacobian = [&]() {
-    if (all_active_) {
-      jacobianInto(J_);
+  const bool explicit_algebra = options_.algebra == LoopAlgebra::kExplicit;
+  if (explicit_algebra) {
+    refreshExplicit(true, true);
+  } else {
+    refreshInertias();
+  }
+  // The algebra of either kind on J_ (the active rows: all of them unless
+  // dropRedundantRows removed some), MinvJt_ and the factorisation of J M^-1 J^T.
+  auto fillJacobian = [&]() { jacobianFor(J_); };
+  auto fillMinvJt = [&]() {
+    if (explicit_algebra) {
+      explicitMinvJt();
     } else {
-      J_ = activeOf(jacobian());
+      inverseMassTimesJacobianTInto(J_, MinvJt_);
+    }
+  };
+  auto factorW = [&]() {
+    if (explicit_algebra) {
+      explicitW();
+      explicitFactor();
+    } else {
+      W_.noalias() = J_ * MinvJt_;
+      factor(W_);
+    }
+  };
+  auto solveW = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+    if (explicit_algebra) {
+      explicitSolve(rhs, x);
+    } else {
+      x = ldlt_.solve(rhs);
+    }
+  };
+  auto impulseStep = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {  // out = -M^-1 J^T x
+    if (explicit_algebra) {
+      explicitMinvJtTimes(x, out);
+    } else {
+      out.noalias() = -MinvJt_ * x;
+    }
+  };
+  auto jTimes = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    if (explicit_algebra) {
+      explicitJTimes(v, out);
+    } else {
+      out.noalias() = J_ * v;
     }
   };
   auto active = [&](const Eigen::VectorXd& stacked) -> const Eigen::VectorXd& {
@@ -458,7 +831,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     return dx_;
   };
   fillJacobian();
-  inverseMassTimesJacobianTInto(J_, MinvJt_);
+  fillMinvJt();
   // Largest per-constraint norm of a stacked residual (the unused rows of dropped,
   // redundant constraints are measured too: they follow the others).
   auto worst = [&](const Eigen::VectorXd& r) { return worstOf(r); };
@@ -469,11 +842,10 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   residualInto(phi_);
   double err = report.position_error_before;
   if (err > options_.position_tolerance) {
-    W_.noalias() = J_ * MinvJt_;
-    factor(W_);
+    factorW();
     while (err > options_.position_tolerance && report.iterations < options_.max_iterations) {
-      lambda_ = ldlt_.solve(active(phi_));
-      dx_.noalias() = -MinvJt_ * lambda_;
+      solveW(active(phi_), lambda_);
+      impulseStep(lambda_, dx_);
       applyPositionStep(dx_);
       ++report.iterations;
       residualInto(phi_);
@@ -485,34 +857,45 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
          << report.iterations << " iterations)";
       throw LoopClosureError(os.str());
     }
-    // The velocity constraint is the one at the new positions.
+    // The velocity constraint is the one at the new positions (M^-1 stays the start
+    // point's, as the articulated inertias did: a change of O(dt^2) in the metric).
+    if (explicit_algebra) refreshExplicit(false, false);  // applyPositionStep ran Bullet's forward kinematics
     fillJacobian();
-    inverseMassTimesJacobianTInto(J_, MinvJt_);
+    fillMinvJt();
   }
   report.position_error_after = err;
   if (all_active_) {
     velocitiesInto(v_);
-    Jv_.noalias() = J_ * v_;
+    jTimes(v_, Jv_);
     report.velocity_error_before = report.velocity_error_after = worst(Jv_);
     if (mode == LoopProjection::kPositionsAndVelocities) {
-      W_.noalias() = J_ * MinvJt_;
-      factor(W_);
-      lambda_ = ldlt_.solve(Jv_);
-      dx_.noalias() = -MinvJt_ * lambda_;
+      factorW();
+      solveW(Jv_, lambda_);
+      impulseStep(lambda_, dx_);
       applyVelocityStep(dx_);
       velocitiesInto(v_);
-      Jv_.noalias() = J_ * v_;
+      jTimes(v_, Jv_);
       report.velocity_error_after = worst(Jv_);
     }
     return report;
   }
-  const Eigen::MatrixXd J_all = jacobian();
-  report.velocity_error_before = report.velocity_error_after = worst(J_all * velocities());
+  Eigen::MatrixXd J_all;
+  if (explicit_algebra) {
+    explicitJacobianInto(J_all_);  // the frames are current (read above or after the position step)
+    J_all = J_all_;
+  } else {
+    J_all = jacobian();
+  }
+  velocitiesInto(v_);
+  report.velocity_error_before = report.velocity_error_after = worst(J_all * v_);
   if (mode == LoopProjection::kPositionsAndVelocities) {
-    W_.noalias() = J_ * MinvJt_;
-    factor(W_);
-    applyVelocityStep(-MinvJt_ * ldlt_.solve(J_ * velocities()));
-    report.velocity_error_after = worst(J_all * velocities());
+    factorW();
+    jTimes(v_, Jv_);
+    solveW(Jv_, lambda_);
+    impulseStep(lambda_, dx_);
+    applyVelocityStep(dx_);
+    velocitiesInto(v_);
+    report.velocity_error_after = worst(J_all * v_);
   }
   return report;
 }
@@ -586,6 +969,7 @@ std::vector<std::string> LoopClosure::dropRedundantRows(double rank_tolerance) {
     dropped.push_back(constraints_[k].name + ": row " + std::to_string(r - row_offset_[k]));
   }
   all_active_ = dropped.empty();
+  updateBodyRows();
   return dropped;
 }
 

@@ -111,7 +111,21 @@ struct LoopConstraintRow {
 /// rotation error, exact in value (zero iff closed) and in its rate at closure.
 void loopConstraintRows(const LoopConstraint& c, LoopConstraintRow* rows);
 
+/// How project() obtains J and M^-1 J^T.
+enum class LoopAlgebra {
+  /// Per body, an explicit joint-space mass matrix (sum over links of m J_c^T J_c +
+  /// J_w^T I_W J_w, from Bullet's link masses, inertias and cached frames) inverted once,
+  /// and J from the joint axes and pivots: the same quantities as kBulletRows to
+  /// rounding (tested), without an articulated-body pass per row.
+  kExplicit,
+  /// J row by row from Bullet's fillContactJacobianMultiDof, M^-1 J^T column by column
+  /// from Bullet's articulated-body algorithm (calcAccelerationDeltasMultiDof) after a
+  /// refresh of the articulated inertias (the algebra before issue 11's speed-up).
+  kBulletRows,
+};
+
 struct LoopProjectionOptions {
+  LoopAlgebra algebra = LoopAlgebra::kExplicit;
   double position_tolerance = 1e-13;  ///< [m] stop the Newton iteration below this residual
   int max_iterations = 8;             ///< Gauss-Newton iterations on the positions
   /// Refuse a step whose residual before projection exceeds this [m]: the chain has come
@@ -184,6 +198,21 @@ class LoopClosure {
   ///   is singular, or the iteration does not reach the tolerance.
   LoopProjectionReport project(LoopProjection mode);
 
+  /// The velocity-level solve of every constraint row at the current positions, as one
+  /// dense factorisation: v+ = v + M^-1 J^T lambda with (J M^-1 J^T) lambda =
+  /// -(J v + erp phi / dt), i.e. the converged solution of the rows Bullet's solvers
+  /// iterate on (Baumgarte factor erp, no impulse cap). World's "direct" solver calls it
+  /// between Bullet's articulated-body pass and its position integration. Uses the
+  /// links' cached world frames (btMultiBody::forwardKinematics at these positions).
+  /// @throws LoopClosureError when J M^-1 J^T is singular.
+  void solveVelocities(double dt, double erp);
+
+  /// kExplicit's J (numRows x n) and block-diagonal M^-1 (n x n) at the current
+  /// positions (runs Bullet's forward kinematics first), for tests against jacobian()
+  /// and inverseMassTimesJacobianT().
+  [[nodiscard]] Eigen::MatrixXd explicitJacobian();
+  [[nodiscard]] Eigen::MatrixXd explicitInverseMassMatrix();
+
   /// Assembly: Gauss-Newton (minimum-norm steps) on the positions until every residual is
   /// below `tolerance`, the stacked coordinates listed in `held` (e.g. the actuated
   /// joints) kept where they are. Velocities are not touched.
@@ -222,6 +251,23 @@ class LoopClosure {
   void inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen::MatrixXd& MinvJt);
   // Factorises W = J M^-1 J^T into ldlt_. @throws LoopClosureError when rank deficient.
   void factor(const Eigen::MatrixXd& W);
+  // kExplicit: reads every body's link frames (after Bullet's forward kinematics when
+  // `forward_kinematics`), and with `mass` its M and M^-1 (BodyFrames::Minv).
+  void refreshExplicit(bool forward_kinematics, bool mass);
+  // Translational (jv) and angular (jw) velocity Jacobian columns of the world point p
+  // fixed on `link` of body k, from the frames refreshExplicit read.
+  void pointJacobian(int k, int link, const Eigen::Vector3d& p) const;
+  void explicitJacobianInto(Eigen::MatrixXd& J) const;
+  // The products of the active rows' J_ with the block-diagonal M^-1, by loops over each
+  // body's own rows and columns (no dense product over the zero blocks).
+  void explicitMinvJt();                                                // MinvJt_ = M^-1 J_^T
+  void explicitW();                                                     // W_ = J_ MinvJt_
+  void explicitFactor();                                                // W_ = L diag(d) L^T
+  void explicitSolve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;  // W_ x = b
+  void explicitJTimes(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;       // out = J_ v
+  void explicitMinvJtTimes(const Eigen::VectorXd& x, Eigen::VectorXd& out) const;  // out = -MinvJt_ x
+  void updateBodyRows();
+  void jacobianFor(Eigen::MatrixXd& J);  // J of the active rows, per options_.algebra
 
   double worstOf(const Eigen::VectorXd& stacked) const;  // largest per-constraint norm
   Eigen::VectorXd activeOf(const Eigen::VectorXd& stacked) const;
@@ -248,6 +294,23 @@ class LoopClosure {
     std::vector<btScalar> row, force, accel;
   };
   mutable Workspace ws_;
+  // kExplicit: per body, its links' world frames, its mass matrix and inverse (row-major
+  // size x size), the active rows that touch it.
+  struct BodyFrames {
+    std::vector<Eigen::Matrix3d> R;       // link COM frames
+    std::vector<Eigen::Vector3d> c;       // link COMs
+    std::vector<Eigen::Vector3d> axis;    // joint axes (revolute, prismatic), world
+    std::vector<Eigen::Vector3d> pivot;   // joint pivots, world
+    Eigen::Matrix3d R_base = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d c_base = Eigen::Vector3d::Zero();
+    std::vector<double> M, Minv;
+    mutable std::vector<Eigen::Vector3d> jv, jw;  // pointJacobian's output
+    std::vector<Eigen::Vector3d> Iw;              // I_W jw, scratch
+    std::vector<int> rows;
+  };
+  std::vector<BodyFrames> frames_;
+  Eigen::MatrixXd J_all_, L_;
+  Eigen::VectorXd d_;
   Eigen::MatrixXd J_, MinvJt_, W_;
   Eigen::VectorXd phi_, v_, Jv_, lambda_, dx_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;

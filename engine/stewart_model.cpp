@@ -146,7 +146,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
       R_W_leg0_(legFrames(geometry)),
       legs_(buildLegs(geometry_, R_W_leg0_, world, options)),
       platform_(buildPlatform(geometry_, world, options)),
-      loops_(platformJoints(geometry_, legs_, platform_)),
+      loops_(std::make_shared<LoopClosure>(platformJoints(geometry_, legs_, platform_))),
       enforce_leg_limits_(options.enforce_leg_limits) {
   finishConstruction(world, options);
 }
@@ -233,7 +233,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
       prismatic_offset_(parts.offsets),
       legs_(std::move(parts.legs)),
       platform_(parts.platform),
-      loops_(std::move(parts.joints)),
+      loops_(std::make_shared<LoopClosure>(std::move(parts.joints))),
       enforce_leg_limits_(options.enforce_leg_limits) {
   finishConstruction(world, options);
 }
@@ -251,9 +251,16 @@ void StewartModel::finishConstruction(World& world, const StewartModelOptions& o
   // Spherical joints at the platform, solved by Bullet every step; the same joints
   // define the projection (loops_). (The SDF build added its own.)
   if (!mechanism_) {
-    for (const auto& c : loops_.constraints())
+    for (const auto& c : loops_->constraints())
       world.addConstraint(std::make_unique<btMultiBodyPoint2Point>(c.body_a, c.link_a, c.body_b, c.link_b,
                                                                    toBt(c.pivot_a), toBt(c.pivot_b)));
+  }
+  if (world.config().solver == ConstraintSolverType::kDirect) {
+    // The direct solve closes the six platform joints; a joint limit is unilateral.
+    if (options.leg_stroke_limits)
+      throw ModelError("stewart: leg_stroke_limits needs a Bullet constraint solver (sequential_impulse or "
+                       "mlcp_dantzig); the direct solver solves only the platform joints");
+    world.setDirectSolve([loops = loops_, erp = world.config().erp](double dt) { loops->solveVelocities(dt, erp); });
   }
   if (options.leg_stroke_limits) {
     for (int i = 0; i < 6; ++i)
@@ -263,7 +270,7 @@ void StewartModel::finishConstruction(World& world, const StewartModelOptions& o
   }
 }
 
-LoopProjectionReport StewartModel::projectLoops(LoopProjection mode) { return loops_.project(mode); }
+LoopProjectionReport StewartModel::projectLoops(LoopProjection mode) { return loops_->project(mode); }
 
 void StewartModel::setTaskState(const StewartVector6& q, const StewartVector6& qdot) {
   control::StewartKinematicsData data;

@@ -97,7 +97,7 @@ class StewartModel {
   /// @throws LoopClosureError when the chain has come apart or the loops are degenerate.
   LoopProjectionReport projectLoops(LoopProjection mode);
   /// The generic loop closure of the six spherical platform joints.
-  [[nodiscard]] LoopClosure& loops() { return loops_; }
+  [[nodiscard]] LoopClosure& loops() { return *loops_; }
   /// NOT PHYSICAL, kept only to measure what it does (docs/stewart.md): each leg's joints
   /// re-solved from the platform pose and its rates overwritten from the platform twist,
   /// with no reaction on the platform. This injects momentum every step and changes the
@@ -132,7 +132,7 @@ class StewartModel {
   control::StewartVector6 prismatic_offset_ = control::StewartVector6::Zero();  // L = joint position + offset
   std::vector<MultiBody> legs_;
   MultiBody platform_;
-  LoopClosure loops_;
+  std::shared_ptr<LoopClosure> loops_;  // shared with the world's direct solve (solver "direct")
   std::vector<Geometry> base_visuals_;
   bool enforce_leg_limits_ = true;
 };

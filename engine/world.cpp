@@ -32,12 +32,38 @@ void WorldConfig::validate() const {
 ConstraintSolverType parseConstraintSolver(const std::string& name) {
   if (name == "sequential_impulse") return ConstraintSolverType::kSequentialImpulse;
   if (name == "mlcp_dantzig") return ConstraintSolverType::kMlcpDantzig;
-  throw std::invalid_argument("world.solver: unknown solver '" + name + "' (sequential_impulse, mlcp_dantzig)");
+  if (name == "direct") return ConstraintSolverType::kDirect;
+  throw std::invalid_argument("world.solver: unknown solver '" + name + "' (sequential_impulse, mlcp_dantzig, direct)");
 }
 
 std::string toString(ConstraintSolverType type) {
-  return type == ConstraintSolverType::kMlcpDantzig ? "mlcp_dantzig" : "sequential_impulse";
+  switch (type) {
+    case ConstraintSolverType::kMlcpDantzig: return "mlcp_dantzig";
+    case ConstraintSolverType::kDirect: return "direct";
+    case ConstraintSolverType::kSequentialImpulse: break;
+  }
+  return "sequential_impulse";
 }
+
+namespace {
+
+// btMultiBodyDynamicsWorld whose constraint phase is Bullet's articulated-body pass
+// (solveExternalForces: forward kinematics, gravity, v* = v + dt M^-1 (f - h), forces
+// cleared) followed by the given velocity solve instead of the island building and
+// Bullet's constraint solver; internalSingleStepSimulation then integrates positions as
+// always.
+class DirectSolveWorld : public btMultiBodyDynamicsWorld {
+ public:
+  using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+  std::function<void(double)> solve;
+
+  void solveConstraints(btContactSolverInfo& info) override {
+    solveExternalForces(info);
+    solve(info.m_timeStep);
+  }
+};
+
+}  // namespace
 
 struct World::BulletParts {
   btDefaultCollisionConfiguration collision_config;
@@ -68,7 +94,11 @@ World::World(const WorldConfig& config) : config_(config), parts_(std::make_uniq
   } else {
     p.solver = std::make_unique<btMultiBodyConstraintSolver>();
   }
-  p.world = std::make_unique<btMultiBodyDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
+  if (config_.solver == ConstraintSolverType::kDirect) {
+    p.world = std::make_unique<DirectSolveWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
+  } else {
+    p.world = std::make_unique<btMultiBodyDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
+  }
   world_ = p.world.get();
   world_->setGravity(toBt(config_.gravity));
   auto& info = world_->getSolverInfo();
@@ -120,7 +150,15 @@ btMultiBodyConstraint* World::addConstraint(std::unique_ptr<btMultiBodyConstrain
   return raw;
 }
 
+void World::setDirectSolve(std::function<void(double dt)> solve) {
+  if (config_.solver != ConstraintSolverType::kDirect)
+    throw std::logic_error("World::setDirectSolve: the world's solver is " + toString(config_.solver) + ", not direct");
+  static_cast<DirectSolveWorld*>(world_)->solve = std::move(solve);
+}
+
 void World::step() {
+  if (config_.solver == ConstraintSolverType::kDirect && !static_cast<DirectSolveWorld*>(world_)->solve)
+    throw std::logic_error("World::step: the direct solver has no constraint solve (World::setDirectSolve)");
   world_->stepSimulation(config_.dt, 0, config_.dt);
   ++steps_;
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,12 @@ namespace fbsim::engine {
 enum class ConstraintSolverType {
   kSequentialImpulse,  ///< btMultiBodyConstraintSolver (projected Gauss-Seidel), Bullet's default
   kMlcpDantzig,        ///< btMultiBodyMLCPConstraintSolver with btDantzigSolver (direct pivoting)
+  /// No Bullet constraint solver: between Bullet's articulated-body pass (velocities
+  /// under the applied forces) and its position integration, the step calls the solve
+  /// given to World::setDirectSolve (LoopClosure::solveVelocities: the bilateral rows
+  /// solved exactly by one dense factorisation). Bullet's multibody constraints in the
+  /// world are not used; unilateral ones (joint limits) are not supported.
+  kDirect,
 };
 
 struct WorldConfig {
@@ -35,7 +42,7 @@ struct WorldConfig {
   void validate() const;
 };
 
-/// Parses "sequential_impulse" / "mlcp_dantzig". @throws std::invalid_argument otherwise.
+/// Parses "sequential_impulse" / "mlcp_dantzig" / "direct". @throws std::invalid_argument otherwise.
 ConstraintSolverType parseConstraintSolver(const std::string& name);
 std::string toString(ConstraintSolverType type);
 
@@ -59,7 +66,12 @@ class World {
   /// Adds a multibody constraint (impulse cap from the config) and takes ownership.
   btMultiBodyConstraint* addConstraint(std::unique_ptr<btMultiBodyConstraint> constraint);
 
+  /// kDirect: the velocity-level constraint solve of each step, called with dt (replaces
+  /// any earlier one).
+  void setDirectSolve(std::function<void(double dt)> solve);
+
   /// Advances the world by exactly one step of dt.
+  /// @throws std::logic_error for kDirect when no solve was given.
   void step();
   [[nodiscard]] double time() const { return static_cast<double>(steps_) * config_.dt; }
   [[nodiscard]] std::int64_t stepCount() const { return steps_; }
