@@ -10,9 +10,12 @@
 //
 // MuJoCo settings (the issue's reference): semi-implicit Euler ("Euler"), Newton solver,
 // connect equalities with solref 0.002 1 (stiff, critically damped), contacts off,
-// dt = 1 ms. Bullet settings: the Stewart scenario's defaults (sequential impulse, 10
-// iterations, erp 0.2, impulse cap 1e9 N s) and the mass-metric projection of positions
-// and velocities after each step (engine/loop_closure.hpp).
+// dt = 1 ms. Bullet settings: WorldConfig's defaults (10 iterations, erp 0.2, impulse cap
+// 1e9 N s) and the mass-metric projection of positions and velocities after each step
+// (engine/loop_closure.hpp), in three variants measured in the same run: Bullet's
+// sequential impulses with the projection's algebra before issue 11 (row by row through
+// Bullet's articulated-body algorithm), the same solver with the explicit algebra, and the
+// "direct" solver (the 18 rows solved by one factorisation) with the explicit algebra.
 //
 // The motion: each leg force is a PD on its length towards L0_i + 0.05 sin(2 pi t + i) m
 // plus the static force that holds the platform at home (from the analytic gravity model),
@@ -145,12 +148,31 @@ Rates runMujoco(const std::string& xml_path, const StewartVector6& L0, const Ste
   return r;
 }
 
-Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, const StewartVector6& F_hold, int steps) {
+// The Bullet variants measured: the constraint solver and the projection's algebra.
+struct BulletVariant {
+  const char* name;
+  engine::ConstraintSolverType solver;
+  engine::LoopAlgebra algebra;
+};
+constexpr BulletVariant kVariants[] = {
+    {"Bullet SI + projection, row algebra (before)", engine::ConstraintSolverType::kSequentialImpulse,
+     engine::LoopAlgebra::kBulletRows},
+    {"Bullet SI + projection, explicit algebra", engine::ConstraintSolverType::kSequentialImpulse,
+     engine::LoopAlgebra::kExplicit},
+    {"Bullet direct + projection, explicit", engine::ConstraintSolverType::kDirect, engine::LoopAlgebra::kExplicit},
+};
+constexpr int kNumVariants = static_cast<int>(sizeof kVariants / sizeof kVariants[0]);
+
+Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, const StewartVector6& F_hold, int steps,
+                const BulletVariant& variant) {
   engine::WorldConfig wc;
   wc.dt = kDt;
   wc.max_applied_impulse = 1e9;
+  wc.solver = variant.solver;
   engine::World world(wc);
-  engine::StewartModel model(g, world);
+  engine::StewartModelOptions mo;
+  mo.loop_algebra = variant.algebra;
+  engine::StewartModel model(g, world, mo);
   Rates r;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
@@ -192,25 +214,36 @@ int main(int argc, char** argv) {
     out << stewartMjcf(g, L0);
   }
   try {
-    Rates mj_best, bt_best;
+    Rates mj_best;
+    Rates bt_best[kNumVariants];
     for (int round = 0; round < 3; ++round) {
       const Rates mj = runMujoco(xml.string(), L0, F_hold, steps, false);
-      const Rates bt = runBullet(g, L0, F_hold, steps);
       if (mj.steps_per_second > mj_best.steps_per_second) mj_best = mj;
-      if (bt.steps_per_second > bt_best.steps_per_second) bt_best = bt;
+      for (int v = 0; v < kNumVariants; ++v) {
+        const Rates bt = runBullet(g, L0, F_hold, steps, kVariants[v]);
+        if (bt.steps_per_second > bt_best[v].steps_per_second) bt_best[v] = bt;
+      }
     }
     const Rates mj_err = runMujoco(xml.string(), L0, F_hold, steps, true);
     std::filesystem::remove(xml);
     std::printf("Stewart platform (mathworks), %d steps of dt = 1 ms, best of 3 rounds, one core:\n", steps);
     std::printf("  MuJoCo %s (Newton, connect solref 0.002 1): %9.0f steps/s, loop error %.3g m\n", mj_versionString(),
                 mj_best.steps_per_second, mj_err.loop_error);
-    std::printf("  Bullet + projection (project):            %9.0f steps/s, loop error %.3g m after projection "
-                "(%.3g m left by the step)\n",
-                bt_best.steps_per_second, bt_best.loop_error, bt_best.loop_error_before);
-    std::printf("  ratio Bullet / MuJoCo: %.3f\n", bt_best.steps_per_second / mj_best.steps_per_second);
-    std::printf("  platform COM at the end: MuJoCo [%.6f %.6f %.6f], Bullet [%.6f %.6f %.6f] (difference %.3g m)\n",
-                mj_best.platform_end.x(), mj_best.platform_end.y(), mj_best.platform_end.z(), bt_best.platform_end.x(),
-                bt_best.platform_end.y(), bt_best.platform_end.z(), (mj_best.platform_end - bt_best.platform_end).norm());
+    for (int v = 0; v < kNumVariants; ++v) {
+      const Rates& bt = bt_best[v];
+      std::printf("  %-46s %9.0f steps/s, ratio to MuJoCo %.3f, loop error %.3g m after projection (%.3g m left by "
+                  "the step)\n",
+                  kVariants[v].name, bt.steps_per_second, bt.steps_per_second / mj_best.steps_per_second, bt.loop_error,
+                  bt.loop_error_before);
+    }
+    std::printf("  platform COM at the end: MuJoCo [%.6f %.6f %.6f]\n", mj_best.platform_end.x(), mj_best.platform_end.y(),
+                mj_best.platform_end.z());
+    for (int v = 0; v < kNumVariants; ++v) {
+      const Rates& bt = bt_best[v];
+      std::printf("    %-46s [%.6f %.6f %.6f], difference to MuJoCo %.3g m, to the first Bullet variant %.3g m\n",
+                  kVariants[v].name, bt.platform_end.x(), bt.platform_end.y(), bt.platform_end.z(),
+                  (mj_best.platform_end - bt.platform_end).norm(), (bt_best[0].platform_end - bt.platform_end).norm());
+    }
   } catch (const std::exception& e) {
     std::filesystem::remove(xml);
     std::fprintf(stderr, "bench_mujoco_stewart: error: %s\n", e.what());

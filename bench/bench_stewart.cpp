@@ -30,6 +30,7 @@ struct Setting {
   double erp;
   double max_impulse;
   engine::LoopProjection projection;
+  engine::LoopAlgebra algebra = engine::LoopAlgebra::kExplicit;
 };
 
 double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
@@ -42,6 +43,7 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   engine::StewartModelOptions mo;
   mo.q_initial << 0.6, 0.4, 1.2, 0.4, 1.0, 2.0;
   mo.enforce_leg_limits = false;
+  mo.loop_algebra = s.algebra;
   engine::StewartModel model(g, world, mo);
   control::TcacParams p;
   p.L_P1.setConstant(1e5);
@@ -66,11 +68,11 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   return loop;
 }
 
-void BM_StewartScenarioStep(benchmark::State& state) {
+void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra) {
   const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
   const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
                   static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9),
-                  static_cast<engine::LoopProjection>(state.range(4))};
+                  static_cast<engine::LoopProjection>(state.range(4)), algebra};
   constexpr int kSteps = 500;
   double loop = 0.0;
   for (auto _ : state) loop = std::max(loop, runOnce(g, s, kSteps));
@@ -78,13 +80,20 @@ void BM_StewartScenarioStep(benchmark::State& state) {
   state.counters["loop_error_max"] = loop;
   state.SetLabel(engine::toString(s.solver) + " it=" + std::to_string(s.iterations) + " erp=" + std::to_string(s.erp).substr(0, 3) +
                  " max_impulse=" + (state.range(3) == 0 ? "100(Bullet default)" : "1e9") +
-                 " projection=" + engine::toString(s.projection));
+                 " projection=" + engine::toString(s.projection) +
+                 (algebra == engine::LoopAlgebra::kBulletRows ? " algebra=bullet_rows" : ""));
 }
+
+void BM_StewartScenarioStep(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kExplicit); }
+// The projection's algebra before issue 11 (J row by row, M^-1 J^T column by column through
+// Bullet's articulated-body algorithm), same arguments.
+void BM_StewartScenarioStepBulletRows(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kBulletRows); }
 
 constexpr int kSI = static_cast<int>(engine::ConstraintSolverType::kSequentialImpulse);
 constexpr int kMLCP = static_cast<int>(engine::ConstraintSolverType::kMlcpDantzig);
+constexpr int kDirect = static_cast<int>(engine::ConstraintSolverType::kDirect);
 
-// (solver, iterations, erp x 10, max impulse: 0 = Bullet's 100 N s, 1 = 1e9 N s,
+// (solver: 0 sequential impulse, 1 MLCP Dantzig, 2 direct (iterations unused), iterations, erp x 10, max impulse: 0 = Bullet's 100 N s, 1 = 1e9 N s,
 //  projection: 0 none, 1 positions, 2 positions and velocities, both in the mass metric
 //  (engine/loop_closure.hpp); the counter is the drift one Bullet step leaves, before
 //  projection)
@@ -102,6 +111,14 @@ BENCHMARK(BM_StewartScenarioStep)
     ->Args({kSI, 10, 8, 1, 2})
     ->Args({kSI, 5, 8, 1, 2})
     ->Args({kMLCP, 10, 8, 1, 2})
+    ->Args({kDirect, 1, 8, 1, 0})
+    ->Args({kDirect, 1, 8, 1, 2})
+    ->Unit(benchmark::kMillisecond);
+// The scenario's setting (5 iterations, erp 0.8, positions and velocities) and 10
+// iterations, with the projection's algebra before issue 11.
+BENCHMARK(BM_StewartScenarioStepBulletRows)
+    ->Args({kSI, 5, 8, 1, 2})
+    ->Args({kSI, 10, 8, 1, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -119,6 +119,12 @@ MultiBody buildPlatform(const StewartGeometry& g, World& world, const StewartMod
   return MultiBody(raw, std::move(links), {}, {});
 }
 
+LoopProjectionOptions projectionOptions(const StewartModelOptions& options) {
+  LoopProjectionOptions o;
+  o.algebra = options.loop_algebra;
+  return o;
+}
+
 // The six spherical platform joints as loop constraints: the tip of each upper part
 // (c_upper above its COM) and the attachment point p_PT_i (in the platform COM frame,
 // p_PT_i - p_PC).
@@ -146,7 +152,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
       R_W_leg0_(legFrames(geometry)),
       legs_(buildLegs(geometry_, R_W_leg0_, world, options)),
       platform_(buildPlatform(geometry_, world, options)),
-      loops_(std::make_shared<LoopClosure>(platformJoints(geometry_, legs_, platform_))),
+      loops_(std::make_shared<LoopClosure>(platformJoints(geometry_, legs_, platform_), projectionOptions(options))),
       enforce_leg_limits_(options.enforce_leg_limits) {
   finishConstruction(world, options);
 }
@@ -233,7 +239,7 @@ StewartModel::StewartModel(const StewartGeometry& geometry, World& world, const 
       prismatic_offset_(parts.offsets),
       legs_(std::move(parts.legs)),
       platform_(parts.platform),
-      loops_(std::make_shared<LoopClosure>(std::move(parts.joints))),
+      loops_(std::make_shared<LoopClosure>(std::move(parts.joints), projectionOptions(options))),
       enforce_leg_limits_(options.enforce_leg_limits) {
   finishConstruction(world, options);
 }

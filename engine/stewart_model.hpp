@@ -53,6 +53,9 @@ struct StewartModelOptions {
   /// [leg_length_min, leg_length_max] (btMultiBodyJointLimitConstraint, unilateral).
   /// Off by default: the paper's model has no stroke limits.
   bool leg_stroke_limits = false;
+  /// The projection's algebra (engine/loop_closure.hpp); kBulletRows is the one before
+  /// issue 11's speed-up, kept to measure against.
+  LoopAlgebra loop_algebra = LoopAlgebra::kExplicit;
 };
 
 /// Measured platform state in the paper's task coordinates.

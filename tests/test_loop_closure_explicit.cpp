@@ -1,0 +1,258 @@
+// The closed-chain step's fast algebra (issue 11), against Bullet's own:
+// - LoopAlgebra::kExplicit's constraint Jacobian and per-body inverse mass matrices equal
+//   Bullet's (fillContactJacobianMultiDof, the articulated-body algorithm's M^-1) on the
+//   Stewart platform at random states and on the SDF mechanisms at their assembled poses;
+// - a projection with kExplicit lands where one with kBulletRows does;
+// - the "direct" solver: after its velocity solve J v+ = -erp phi / dt holds to rounding,
+//   and one step of it equals one step of Bullet's sequential-impulse solver iterated to
+//   convergence from the same state.
+
+#include "control/model/stewart_geometry.hpp"
+#include "engine/bullet_conversions.hpp"
+#include "engine/errors.hpp"
+#include "engine/loop_closure.hpp"
+#include "engine/mechanism.hpp"
+#include "engine/multibody_kinematics.hpp"
+#include "engine/sdf_model.hpp"
+#include "engine/stewart_model.hpp"
+#include "engine/world.hpp"
+#include "stewart_test_support.hpp"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+namespace fbsim::engine {
+namespace {
+
+using control::StewartVector6;
+using fbsim::testing::randomPose;
+using fbsim::testing::stewartPreset;
+
+// M^-1 of one body from Bullet's articulated-body algorithm (unit generalized forces
+// through calcAccelerationDeltasMultiDof), in LoopClosure's layout: [omega, v, joints]
+// for a floating base, the joints only for a fixed one.
+Eigen::MatrixXd bulletInverseMass(btMultiBody& b) {
+  btAlignedObjectArray<btScalar> r;
+  btAlignedObjectArray<btVector3> v;
+  btAlignedObjectArray<btMatrix3x3> m;
+  b.computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, r, v, m, false, false, false);
+  const int full = 6 + b.getNumDofs();
+  const int first = b.hasFixedBase() ? 6 : 0;
+  Eigen::MatrixXd Minv(full - first, full - first);
+  std::vector<btScalar> f(static_cast<std::size_t>(full)), a(static_cast<std::size_t>(full));
+  for (int c = first; c < full; ++c) {
+    std::fill(f.begin(), f.end(), 0.0);
+    f[static_cast<std::size_t>(c)] = 1.0;
+    b.calcAccelerationDeltasMultiDof(f.data(), a.data(), r, v);
+    for (int i = first; i < full; ++i) Minv(i - first, c - first) = a[static_cast<std::size_t>(i)];
+  }
+  b.clearForcesAndTorques();
+  return Minv;
+}
+
+// The bodies of a closure in its stacking order (first appearance in the constraints).
+std::vector<btMultiBody*> stackOrder(const LoopClosure& loops) {
+  std::vector<btMultiBody*> order;
+  for (const auto& c : loops.constraints())
+    for (btMultiBody* b : {c.body_a, c.body_b})
+      if (std::find(order.begin(), order.end(), b) == order.end()) order.push_back(b);
+  return order;
+}
+
+// kExplicit's J and M^-1 against Bullet's, relative to their largest entries.
+void expectExplicitAlgebraMatchesBullet(LoopClosure& loops, const std::string& what) {
+  const Eigen::MatrixXd J_bt = loops.jacobian();
+  const Eigen::MatrixXd J_ex = loops.explicitJacobian();
+  ASSERT_EQ(J_ex.rows(), J_bt.rows());
+  ASSERT_EQ(J_ex.cols(), J_bt.cols());
+  EXPECT_LT((J_ex - J_bt).cwiseAbs().maxCoeff(), 1e-13 * std::max(1.0, J_bt.cwiseAbs().maxCoeff())) << what;
+  const Eigen::MatrixXd Minv = loops.explicitInverseMassMatrix();
+  int offset = 0;
+  for (btMultiBody* b : stackOrder(loops)) {
+    const Eigen::MatrixXd block = bulletInverseMass(*b);
+    const auto s = block.rows();
+    const double scale = block.cwiseAbs().maxCoeff();
+    EXPECT_LT((Minv.block(offset, offset, s, s) - block).cwiseAbs().maxCoeff(), 1e-10 * scale)
+        << what << ": body at stacked offset " << offset;
+    offset += static_cast<int>(s);
+  }
+  EXPECT_EQ(offset, loops.numVelocities()) << what;
+}
+
+void randomizeVelocities(StewartModel& model, std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  for (int i = 0; i < 6; ++i) {
+    MultiBody& leg = model.leg(i);
+    leg.setState(leg.q(), Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  }
+  btMultiBody& p = model.platform().bullet();
+  p.setBaseVel(btVector3(u(rng), u(rng), u(rng)));
+  p.setBaseOmega(btVector3(u(rng), u(rng), u(rng)));
+}
+
+TEST(LoopClosureExplicit, StewartJacobianAndInverseMassAreBullets) {
+  std::mt19937 rng(31);
+  for (const std::string name : {"mathworks", "lebret36"}) {
+    const auto g = stewartPreset(name);
+    World world(WorldConfig{});
+    StewartModel model(g, world);
+    for (int trial = 0; trial < 5; ++trial) {
+      model.setTaskState(randomPose(rng), StewartVector6::Zero());
+      expectExplicitAlgebraMatchesBullet(model.loops(), name + " trial " + std::to_string(trial));
+    }
+  }
+}
+
+TEST(LoopClosureExplicit, MechanismJacobiansAndInverseMassAreBullets) {
+  const std::string assets = FBSIM_ASSETS_DIR;
+  for (const std::string file : {"delta/delta.sdf", "four_bar/four_bar.sdf", "five_bar/five_bar.sdf",
+                                 "rotary_hexapod/rotary_hexapod.sdf", "stewart/mathworks.sdf"}) {
+    World world(WorldConfig{});
+    Mechanism mech(parseSdfFile(assets + "/" + file), world);
+    ASSERT_TRUE(mech.hasLoops()) << file;
+    expectExplicitAlgebraMatchesBullet(mech.loops(), file);
+  }
+}
+
+// The same projection from the same state with either algebra. Loops opened by ~1e-4 m:
+// the same positions to rounding. Loops closed, velocities inconsistent: the same
+// velocities to rounding (with open loops the two velocity projections differ at O(dq):
+// kBulletRows' M^-1 after the position step mixes the start point's articulated inertias
+// with the new link transforms, kExplicit keeps the start point's M^-1).
+TEST(LoopClosureExplicit, ProjectionAgreesWithBulletRowAlgebra) {
+  const auto g = stewartPreset("mathworks");
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 4; ++trial) {
+    const StewartVector6 q = randomPose(rng, 0.2, 0.2);
+    for (const double open : {3e-5, 0.0}) {
+      std::array<Eigen::VectorXd, 2> x_after, v_after;
+      std::array<LoopProjectionReport, 2> reports;
+      for (int a = 0; a < 2; ++a) {
+        World world(WorldConfig{});
+        StewartModel model(g, world);
+        model.setTaskState(q, StewartVector6::Zero());
+        std::mt19937 vel_rng(100 + trial);
+        randomizeVelocities(model, vel_rng, 0.3);
+        if (open > 0.0) model.loops().applyPositionStep(Eigen::VectorXd::Constant(model.loops().numVelocities(), open));
+        LoopProjectionOptions o;
+        o.algebra = a == 0 ? LoopAlgebra::kExplicit : LoopAlgebra::kBulletRows;
+        LoopClosure loops(model.loops().constraints(), o);
+        reports[static_cast<std::size_t>(a)] = loops.project(LoopProjection::kPositionsAndVelocities);
+        Eigen::VectorXd x(6 * 3 + 7);  // leg joints, platform position and quaternion
+        for (int i = 0; i < 6; ++i) x.segment<3>(3 * i) = model.leg(i).q();
+        const btTransform X = model.platform().bullet().getBaseWorldTransform();
+        x.segment<3>(18) = toEigen(X.getOrigin());
+        const btQuaternion r = X.getRotation();
+        x.segment<4>(21) << r.x(), r.y(), r.z(), r.w();
+        x_after[static_cast<std::size_t>(a)] = x;
+        v_after[static_cast<std::size_t>(a)] = loops.velocities();
+      }
+      const std::string what = "trial " + std::to_string(trial) + (open > 0.0 ? " open" : " closed");
+      EXPECT_EQ(reports[0].iterations, reports[1].iterations) << what;
+      EXPECT_LT(reports[0].velocity_error_after, 1e-12) << what;
+      EXPECT_LT(reports[1].velocity_error_after, 1e-12) << what;
+      EXPECT_LT((x_after[0] - x_after[1]).cwiseAbs().maxCoeff(), 1e-13) << what;
+      if (open > 0.0) {
+        EXPECT_GT(reports[0].position_error_before, 1e-5) << what;
+        EXPECT_LT(reports[0].position_error_after, 1e-12) << what;
+        EXPECT_LT(reports[1].position_error_after, 1e-12) << what;
+      } else {
+        EXPECT_GT(reports[0].velocity_error_before, 1e-2) << what;
+        EXPECT_LT((v_after[0] - v_after[1]).cwiseAbs().maxCoeff(), 1e-12 * v_after[1].cwiseAbs().maxCoeff()) << what;
+      }
+    }
+  }
+}
+
+// One step of the direct solver from a state with open loops and inconsistent velocities:
+// the solved velocities satisfy J(q_n) v+ = -erp phi(q_n) / dt (checked after the step by
+// re-running the solve's algebra independently: J from Bullet's fillContactJacobian).
+TEST(LoopClosureExplicit, DirectSolveMeetsTheBaumgarteTarget) {
+  const auto g = stewartPreset("mathworks");
+  WorldConfig wc;
+  wc.solver = ConstraintSolverType::kDirect;
+  wc.erp = 0.8;
+  World world(wc);
+  StewartModel model(g, world);
+  std::mt19937 rng(8);
+  model.setTaskState(randomPose(rng, 0.2, 0.2), StewartVector6::Zero());
+  randomizeVelocities(model, rng, 0.5);
+  model.loops().applyPositionStep(Eigen::VectorXd::Constant(model.loops().numVelocities(), 2e-5));
+  const Eigen::VectorXd phi = model.loops().residual();
+  ASSERT_GT(phi.cwiseAbs().maxCoeff(), 1e-6);
+  // The velocity solve alone, at the current positions (what World::step does after
+  // Bullet's articulated-body pass; forward kinematics first, as that pass starts with).
+  btAlignedObjectArray<btQuaternion> w2l;
+  btAlignedObjectArray<btVector3> lo;
+  for (btMultiBody* b : stackOrder(model.loops())) b->forwardKinematics(w2l, lo);
+  const Eigen::VectorXd v0 = model.loops().velocities();
+  model.loops().solveVelocities(wc.dt, wc.erp);
+  const Eigen::VectorXd v1 = model.loops().velocities();
+  const Eigen::MatrixXd J = model.loops().jacobian();
+  const Eigen::VectorXd target = -wc.erp / wc.dt * phi;
+  EXPECT_GT((J * v0 - target).cwiseAbs().maxCoeff(), 1e-3);  // there was something to do
+  EXPECT_LT((J * v1 - target).cwiseAbs().maxCoeff(), 1e-10 * target.cwiseAbs().maxCoeff());
+  // The change is an impulse: M dv = J^T lambda, i.e. dv lies in the range of M^-1 J^T.
+  const Eigen::MatrixXd MinvJt = model.loops().explicitInverseMassMatrix() * J.transpose();
+  const Eigen::VectorXd dv = v1 - v0;
+  const Eigen::VectorXd lambda = MinvJt.colPivHouseholderQr().solve(dv);
+  EXPECT_LT((MinvJt * lambda - dv).norm(), 1e-10 * dv.norm());
+}
+
+// One World::step with the direct solver against one with Bullet's sequential impulses
+// iterated to convergence, from the same state with leg forces: the same velocities and
+// positions afterwards (Bullet's iterations converge to the exact solve of the same rows).
+TEST(LoopClosureExplicit, DirectStepEqualsConvergedSequentialImpulse) {
+  const auto g = stewartPreset("mathworks");
+  std::mt19937 rng(12);
+  const StewartVector6 q = randomPose(rng, 0.2, 0.2);
+  StewartVector6 qdot;
+  qdot << 0.1, -0.2, 0.05, 0.2, -0.1, 0.3;
+  StewartVector6 tau;
+  tau << 2e4, -1e4, 3e4, 0.5e4, -2e4, 1e4;
+  std::array<Eigen::VectorXd, 2> v, phi;
+  for (int a = 0; a < 2; ++a) {
+    WorldConfig wc;
+    wc.solver = a == 0 ? ConstraintSolverType::kDirect : ConstraintSolverType::kSequentialImpulse;
+    wc.solver_iterations = 3000;
+    wc.erp = 0.2;
+    World world(wc);
+    StewartModel model(g, world);
+    model.setTaskState(q, qdot);
+    model.addLegForces(tau);
+    world.step();
+    v[static_cast<std::size_t>(a)] = model.loops().velocities();
+    phi[static_cast<std::size_t>(a)] = model.loops().residual();
+  }
+  const double scale = v[1].cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.05);
+  EXPECT_LT((v[0] - v[1]).cwiseAbs().maxCoeff(), 1e-8 * scale);
+  EXPECT_LT((phi[0] - phi[1]).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+TEST(LoopClosureExplicit, DirectSolverNeedsItsSolveAndRefusesJointLimits) {
+  EXPECT_EQ(parseConstraintSolver("direct"), ConstraintSolverType::kDirect);
+  EXPECT_EQ(toString(ConstraintSolverType::kDirect), "direct");
+  WorldConfig wc;
+  wc.solver = ConstraintSolverType::kDirect;
+  {
+    World world(wc);
+    EXPECT_THROW(world.step(), std::logic_error);
+  }
+  {
+    World world(WorldConfig{});
+    EXPECT_THROW(world.setDirectSolve([](double) {}), std::logic_error);
+  }
+  World world(wc);
+  StewartModelOptions o;
+  o.leg_stroke_limits = true;
+  EXPECT_THROW({ StewartModel model(stewartPreset("mathworks"), world, o); }, ModelError);
+}
+
+}  // namespace
+}  // namespace fbsim::engine
