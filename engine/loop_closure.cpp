@@ -411,8 +411,18 @@ void LoopClosure::inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen:
 }
 
 void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
-  btAlignedObjectArray<btQuaternion>& w2l = ws_.w2l;
-  btAlignedObjectArray<btVector3>& lo = ws_.lo;
+  movePositions(dx);
+  updateFrames();
+}
+
+void LoopClosure::updateFrames() {
+  for (const auto& body : bodies_) {
+    body.body->forwardKinematics(ws_.w2l, ws_.lo);
+    body.body->updateCollisionObjectWorldTransforms(ws_.w2l, ws_.lo);
+  }
+}
+
+void LoopClosure::movePositions(const Eigen::VectorXd& dx) {
   for (const auto& body : bodies_) {
     btMultiBody& b = *body.body;
     if (!b.hasFixedBase()) {
@@ -434,8 +444,6 @@ void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
       const int dof = b.getLink(l).m_dofOffset;
       b.setJointPos(l, b.getJointPos(l) + dx(body.offset + 6 + dof - body.bt_first));
     }
-    b.forwardKinematics(w2l, lo);
-    b.updateCollisionObjectWorldTransforms(w2l, lo);
   }
 }
 
@@ -584,7 +592,11 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
         const Body& body = bodies_[static_cast<std::size_t>(bi)];
         const BodyFrames& f = frames_[static_cast<std::size_t>(bi)];
         const int link = side == 0 ? c.link_a : c.link_b;
-        pointJacobian(bi, link, pivotWorld(*body.body, link, side == 0 ? c.pivot_a : c.pivot_b));
+        // The pivot from the frames just read (the same point as pivotWorld, one rotation
+        // instead of Bullet's walk down the chain).
+        const Eigen::Vector3d& pivot = side == 0 ? c.pivot_a : c.pivot_b;
+        const auto ul = static_cast<std::size_t>(link);
+        pointJacobian(bi, link, link < 0 ? Eigen::Vector3d(f.c_base + f.R_base * pivot) : Eigen::Vector3d(f.c[ul] + f.R[ul] * pivot));
         const double sign = side == 0 ? 1.0 : -1.0;
         for (int j = 0; j < body.size; ++j)
           for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + j) += sign * f.jv[static_cast<std::size_t>(j)](a);
@@ -609,69 +621,145 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
   }
 }
 
+namespace {
+
+// Ab = Jb M^-1 (row-major mb x s, M^-1 s x s) and W(R, R) += Jb Ab^T (upper triangle), the
+// body size a template argument where it is a common one (S > 0) so the loops unroll.
+template <int S>
+void bodyMinvJt(const double* Minv, const double* Jb, double* Ab, int mb, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  for (int a = 0; a < mb; ++a) {
+    const double* Jrow = Jb + a * s;
+    for (int i = 0; i < s; ++i) {
+      const double* Mrow = Minv + i * s;
+      double x = 0.0;
+      for (int j = 0; j < s; ++j) x += Mrow[j] * Jrow[j];
+      Ab[a * s + i] = x;
+    }
+  }
+}
+
+template <int S>
+void bodyW(const double* Jb, const double* Ab, const int* rows, int mb, double* W, Eigen::Index m, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  for (int a = 0; a < mb; ++a) {
+    const Eigen::Index r1 = rows[a];
+    const double* Ja = Jb + a * s;
+    for (int c = 0; c < mb; ++c) {
+      const Eigen::Index r2 = rows[c];
+      if (r2 < r1) continue;
+      const double* Ac = Ab + c * s;
+      double x = 0.0;
+      for (int i = 0; i < s; ++i) x += Ja[i] * Ac[i];
+      W[r1 + r2 * m] += x;
+    }
+  }
+}
+
+}  // namespace
+
 void LoopClosure::explicitMinvJt() {
-  MinvJt_.setZero(n_, J_.rows());
+  // Per body b with rows R_b and columns C_b: A_b = J(R_b, C_b) M_b^-1 (M_b^-1 applied from
+  // the right as M^-1 J^T's transpose), and M^-1 J^T (C_b, R_b) = A_b^T; the rest is zero.
+  const auto m = J_.rows();
+  MinvJt_.setZero(n_, m);
+  const double* J = J_.data();
+  double* MJ = MinvJt_.data();
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     const Body& body = bodies_[k];
-    const BodyFrames& f = frames_[k];
+    BodyFrames& f = frames_[k];
     const int s = body.size, o = body.offset;
-    for (int r : f.rows)
-      for (int i = 0; i < s; ++i) {
-        double x = 0.0;
-        for (int j = 0; j < s; ++j) x += f.Minv[static_cast<std::size_t>(i * s + j)] * J_(r, o + j);
-        MinvJt_(o + i, r) = x;
-      }
+    const auto mb = static_cast<int>(f.rows.size());
+    f.Jb.resize(static_cast<std::size_t>(mb * s));
+    f.Ab.resize(static_cast<std::size_t>(mb * s));
+    double* Jb = f.Jb.data();
+    double* Ab = f.Ab.data();
+    const double* Minv = f.Minv.data();
+    for (int a = 0; a < mb; ++a) {
+      const auto r = f.rows[static_cast<std::size_t>(a)];
+      for (int j = 0; j < s; ++j) Jb[a * s + j] = J[r + (o + j) * m];
+    }
+    switch (s) {
+      case 3: bodyMinvJt<3>(Minv, Jb, Ab, mb, s); break;
+      case 6: bodyMinvJt<6>(Minv, Jb, Ab, mb, s); break;
+      default: bodyMinvJt<0>(Minv, Jb, Ab, mb, s); break;
+    }
+    for (int a = 0; a < mb; ++a) {
+      const auto r = f.rows[static_cast<std::size_t>(a)];
+      for (int i = 0; i < s; ++i) MJ[(o + i) + r * n_] = Ab[a * s + i];
+    }
   }
 }
 
 void LoopClosure::explicitW() {
+  // W = sum over bodies of J(R_b, C_b) (M^-1 J^T)(C_b, R_b) = Jb_b Ab_b^T, upper triangle
+  // accumulated, then mirrored. Needs explicitMinvJt of the same J_ first.
   const auto m = J_.rows();
   W_.setZero(m, m);
+  double* W = W_.data();
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
-    const Body& body = bodies_[k];
     const BodyFrames& f = frames_[k];
-    for (int r1 : f.rows)
-      for (int r2 : f.rows) {
-        if (r2 < r1) continue;
-        double x = 0.0;
-        for (int i = 0; i < body.size; ++i) x += J_(r1, body.offset + i) * MinvJt_(body.offset + i, r2);
-        W_(r1, r2) += x;
-      }
+    const int s = bodies_[k].size;
+    const auto mb = static_cast<int>(f.rows.size());
+    switch (s) {
+      case 3: bodyW<3>(f.Jb.data(), f.Ab.data(), f.rows.data(), mb, W, m, s); break;
+      case 6: bodyW<6>(f.Jb.data(), f.Ab.data(), f.rows.data(), mb, W, m, s); break;
+      default: bodyW<0>(f.Jb.data(), f.Ab.data(), f.rows.data(), mb, W, m, s); break;
+    }
   }
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index j = 0; j < i; ++j) W_(i, j) = W_(j, i);
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = j + 1; i < m; ++i) W[i + j * m] = W[j + i * m];
 }
 
 void LoopClosure::explicitFactor() {
-  // W = L diag(d) L^T, L unit lower triangular (no pivoting: W is positive definite
-  // exactly when the rows of J are independent, which the pivots d check).
-  const auto m = W_.rows();
-  L_.setZero(m, m);
-  d_.resize(m);
+  // W = L diag(d) L^T, L unit lower triangular, row by row (no pivoting: W is positive
+  // definite exactly when the rows of J are independent, which the pivots d check).
+  const auto m = static_cast<int>(W_.rows());
+  const double* W = W_.data();  // symmetric: W(i, j) = W[i * m + j] too
+  L_.assign(static_cast<std::size_t>(m * m), 0.0);
+  d_.resize(static_cast<std::size_t>(m));
+  t_.resize(static_cast<std::size_t>(m));
+  double* L = L_.data();
+  double* d = d_.data();
+  double* t = t_.data();
   const double scale = W_.diagonal().cwiseAbs().maxCoeff();
-  for (Eigen::Index j = 0; j < m; ++j) {
-    double dj = W_(j, j);
-    for (Eigen::Index q = 0; q < j; ++q) dj -= L_(j, q) * L_(j, q) * d_(q);
+  for (int j = 0; j < m; ++j) {
+    const double* Lj = L + j * m;
+    double dj = W[j * m + j];
+    for (int q = 0; q < j; ++q) {
+      t[q] = Lj[q] * d[q];
+      dj -= Lj[q] * t[q];
+    }
     if (!(dj > 1e-12 * scale))
       throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
-    d_(j) = dj;
-    L_(j, j) = 1.0;
-    for (Eigen::Index i = j + 1; i < m; ++i) {
-      double x = W_(i, j);
-      for (Eigen::Index q = 0; q < j; ++q) x -= L_(i, q) * L_(j, q) * d_(q);
-      L_(i, j) = x / dj;
+    d[j] = dj;
+    L[j * m + j] = 1.0;
+    for (int i = j + 1; i < m; ++i) {
+      const double* Li = L + i * m;
+      double x = W[i * m + j];
+      for (int q = 0; q < j; ++q) x -= Li[q] * t[q];
+      L[i * m + j] = x / dj;
     }
   }
 }
 
 void LoopClosure::explicitSolve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
-  const auto m = L_.rows();
+  const auto m = static_cast<int>(d_.size());
+  const double* L = L_.data();
   x = b;
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index q = 0; q < i; ++q) x(i) -= L_(i, q) * x(q);
-  for (Eigen::Index i = 0; i < m; ++i) x(i) /= d_(i);
-  for (Eigen::Index i = m - 1; i >= 0; --i)
-    for (Eigen::Index q = i + 1; q < m; ++q) x(i) -= L_(q, i) * x(q);
+  double* y = x.data();
+  for (int i = 0; i < m; ++i) {
+    const double* Li = L + i * m;
+    double v = y[i];
+    for (int q = 0; q < i; ++q) v -= Li[q] * y[q];
+    y[i] = v;
+  }
+  for (int i = 0; i < m; ++i) y[i] /= d_[static_cast<std::size_t>(i)];
+  for (int i = m - 1; i >= 0; --i) {
+    double v = y[i];
+    for (int q = i + 1; q < m; ++q) v -= L[q * m + i] * y[q];
+    y[i] = v;
+  }
 }
 
 void LoopClosure::explicitJTimes(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
@@ -846,11 +934,12 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     while (err > options_.position_tolerance && report.iterations < options_.max_iterations) {
       solveW(active(phi_), lambda_);
       impulseStep(lambda_, dx_);
-      applyPositionStep(dx_);
+      movePositions(dx_);  // the residual needs no forward kinematics: frames once after the loop
       ++report.iterations;
       residualInto(phi_);
       err = worst(phi_);
     }
+    updateFrames();
     if (err > options_.position_tolerance * 10.0) {
       std::ostringstream os;
       os << "loop closure: the position projection did not converge (pivot distance " << err << " m after "
@@ -859,7 +948,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     }
     // The velocity constraint is the one at the new positions (M^-1 stays the start
     // point's, as the articulated inertias did: a change of O(dt^2) in the metric).
-    if (explicit_algebra) refreshExplicit(false, false);  // applyPositionStep ran Bullet's forward kinematics
+    if (explicit_algebra) refreshExplicit(false, false);  // updateFrames ran Bullet's forward kinematics
     fillJacobian();
     fillMinvJt();
   }

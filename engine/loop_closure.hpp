@@ -243,6 +243,10 @@ class LoopClosure {
   int bodyIndex(const btMultiBody* b) const;
   void refreshInertias();
   void applyVelocityStep(const Eigen::VectorXd& dv);
+  // applyPositionStep in two parts: the coordinates (what residual() reads), then Bullet's
+  // forward kinematics and collider transforms of every body.
+  void movePositions(const Eigen::VectorXd& dx);
+  void updateFrames();
   // The same computations as residual(), jacobian(), velocities() and
   // inverseMassTimesJacobianT(), written into `out` (sized once, no allocation after).
   void residualInto(Eigen::VectorXd& out) const;
@@ -307,10 +311,11 @@ class LoopClosure {
     mutable std::vector<Eigen::Vector3d> jv, jw;  // pointJacobian's output
     std::vector<Eigen::Vector3d> Iw;              // I_W jw, scratch
     std::vector<int> rows;
+    std::vector<double> Jb, Ab;  // J's block of these rows and columns, and Jb M^-1 (row-major)
   };
   std::vector<BodyFrames> frames_;
-  Eigen::MatrixXd J_all_, L_;
-  Eigen::VectorXd d_;
+  Eigen::MatrixXd J_all_;
+  std::vector<double> L_, d_, t_;  // explicitFactor: W = L diag(d) L^T, L row-major
   Eigen::MatrixXd J_, MinvJt_, W_;
   Eigen::VectorXd phi_, v_, Jv_, lambda_, dx_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
