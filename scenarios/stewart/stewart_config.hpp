@@ -174,7 +174,10 @@ struct StewartScenarioConfig {
   StewartFault fault = StewartFault::kNone;
 
   /// Bullet's constraint solver for the six loop closures. CHOSEN from the measurements
-  /// in docs/stewart.md (loop-closure error and speed per setting).
+  /// in docs/stewart.md (loop-closure error and speed per setting). "direct" (the 18 rows
+  /// solved exactly by one factorisation between Bullet's articulated-body pass and its
+  /// position integration, engine/world.hpp) is ~15 % faster and is an option, not the
+  /// default (docs/performance.md: its measured speed and agreement).
   engine::ConstraintSolverType solver = engine::ConstraintSolverType::kSequentialImpulse;
   int solver_iterations = 5;
   double erp = 0.8;
