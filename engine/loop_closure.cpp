@@ -510,16 +510,22 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
     std::vector<double>& C = f.Minv;  // C first, then overwritten by M^-1 column by column
     C = f.M;
     auto Cm = [&](int i, int j) -> double& { return C[static_cast<std::size_t>(i * s + j)]; };
+    // (Divisions are slow and serial: the reciprocals of the diagonal, once.)
+    double inv_diag[64];
+    std::vector<double> inv_big;
+    if (s > 64) inv_big.resize(static_cast<std::size_t>(s));
+    double* inv = s > 64 ? inv_big.data() : inv_diag;
     for (int j = 0; j < s; ++j) {
       double d = Cm(j, j);
       for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
       if (!(d > 0.0)) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
       d = std::sqrt(d);
       Cm(j, j) = d;
+      inv[j] = 1.0 / d;
       for (int i = j + 1; i < s; ++i) {
         double x = Cm(i, j);
         for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
-        Cm(i, j) = x / d;
+        Cm(i, j) = x * inv[j];
       }
     }
     // Columns of M^-1: C C^T x = e_c. Written into M's upper-triangle-free scratch: use
@@ -534,12 +540,12 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
       for (int i = 0; i < s; ++i) {
         double x = i == col ? 1.0 : 0.0;
         for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
-        yy[i] = x / Cm(i, i);
+        yy[i] = x * inv[i];
       }
       for (int i = s - 1; i >= 0; --i) {
         double x = yy[i];
         for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
-        yy[i] = x / Cm(i, i);
+        yy[i] = x * inv[i];
       }
       for (int i = 0; i < s; ++i) Minv[static_cast<std::size_t>(i * s + col)] = yy[i];
     }
@@ -733,12 +739,13 @@ void LoopClosure::explicitFactor() {
     if (!(dj > 1e-12 * scale))
       throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
     d[j] = dj;
+    const double inv_dj = 1.0 / dj;  // one division per pivot (divisions are slow and serial)
     L[j * m + j] = 1.0;
     for (int i = j + 1; i < m; ++i) {
       const double* Li = L + i * m;
       double x = W[i * m + j];
       for (int q = 0; q < j; ++q) x -= Li[q] * t[q];
-      L[i * m + j] = x / dj;
+      L[i * m + j] = x * inv_dj;
     }
   }
 }
