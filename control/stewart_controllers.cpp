@@ -10,6 +10,7 @@
 #include <utility>
 
 #include <Eigen/LU>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "control/saturation_functions.hpp"
@@ -143,6 +144,22 @@ void AcParams::validate() const {
 // ---- building blocks -----------------------------------------------------------------------
 
 double computeConditionNumber(const StewartMatrix6& J_L_q) {
+  // The eigenvalues of J^T J are the squared singular values; the symmetric eigensolver is
+  // several times cheaper than the 6x6 Jacobi SVD (the step's largest cost after Bullet,
+  // issue 11). Its smallest eigenvalue carries an error of ~eps sigma_max^2, i.e. a
+  // relative error of ~eps cond^2 in cond: below cond = 1e4 that is < 1e-8 (at the
+  // platform's cond of 3-650, < 5e-11). Above, or when anything is not finite, the SVD.
+  {
+    const StewartMatrix6 A = J_L_q.transpose() * J_L_q;
+    const Eigen::SelfAdjointEigenSolver<StewartMatrix6> es(A, Eigen::EigenvaluesOnly);
+    if (es.info() == Eigen::Success) {
+      const auto& l = es.eigenvalues();  // ascending
+      if (l[0] > 0.0 && std::isfinite(l[5])) {
+        const double c = std::sqrt(l[5] / l[0]);
+        if (c < 1e4) return c;
+      }
+    }
+  }
   const Eigen::JacobiSVD<StewartMatrix6> svd(J_L_q);
   const auto& s = svd.singularValues();  // descending
   const double smin = s[5];
