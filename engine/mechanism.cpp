@@ -273,7 +273,7 @@ Mechanism::Mechanism(MechanismModel model, World& world, const MechanismOptions&
       cs.push_back(c);
     }
     for (const LoopConstraint& c : cs) world.addConstraint(std::make_unique<CutJointConstraint>(c));
-    loops_ = std::make_unique<LoopClosure>(cs, options_.projection);
+    loops_ = std::make_shared<LoopClosure>(cs, options_.projection);
     loop_to_mech_.assign(static_cast<std::size_t>(loops_->numVelocities()), -1);
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
       const btMultiBody& bb = bodies_[b].bullet();
@@ -287,6 +287,9 @@ Mechanism::Mechanism(MechanismModel model, World& world, const MechanismOptions&
   assemble(Eigen::VectorXd::Zero(numActuated()));
   if (loops_) {
     dropped_rows_ = loops_->dropRedundantRows(options_.rank_tolerance);
+    // The direct solver closes the loops by their rows (the active ones).
+    if (world.config().solver == ConstraintSolverType::kDirect)
+      world.setDirectSolve([loops = loops_, erp = world.config().erp](double dt) { loops->solveVelocities(dt, erp); });
     // Mobility: the constraints must leave each actuator a motion of its own.
     const Eigen::MatrixXd C = constraintJacobian();
     const auto rank = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(C).rank();

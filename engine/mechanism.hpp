@@ -170,7 +170,7 @@ class Mechanism {
   std::vector<std::pair<int, int>> actuated_dof_;  // (body, Bullet link)
   std::vector<Geometry> welded_visuals_;
   std::vector<Eigen::Isometry3d> welded_poses_;
-  std::unique_ptr<LoopClosure> loops_;
+  std::shared_ptr<LoopClosure> loops_;  // shared with the world's direct solve (solver "direct")
   std::vector<std::string> dropped_rows_;
   Eigen::Vector3d gravity_ = Eigen::Vector3d::Zero();
   int n_ = 0;
