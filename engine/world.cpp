@@ -32,18 +32,27 @@ void WorldConfig::validate() const {
 ConstraintSolverType parseConstraintSolver(const std::string& name) {
   if (name == "sequential_impulse") return ConstraintSolverType::kSequentialImpulse;
   if (name == "mlcp_dantzig") return ConstraintSolverType::kMlcpDantzig;
-  throw std::invalid_argument("world.solver: unknown solver '" + name + "' (sequential_impulse, mlcp_dantzig)");
+  if (name == "direct") return ConstraintSolverType::kDirect;
+  throw std::invalid_argument("world.solver: unknown solver '" + name + "' (sequential_impulse, mlcp_dantzig, direct)");
 }
 
 std::string toString(ConstraintSolverType type) {
-  return type == ConstraintSolverType::kMlcpDantzig ? "mlcp_dantzig" : "sequential_impulse";
+  switch (type) {
+    case ConstraintSolverType::kMlcpDantzig: return "mlcp_dantzig";
+    case ConstraintSolverType::kDirect: return "direct";
+    case ConstraintSolverType::kSequentialImpulse: break;
+  }
+  return "sequential_impulse";
 }
 
 namespace {
 
-/// Bullet's multibody world without the two passes of its step that serve contacts only.
-/// World adds no rigid bodies and gives every collider group 0 and mask 0 (addIslandCollider),
-/// so no pair of colliders can ever touch; what the skipped passes compute is never read:
+/// Bullet's multibody world without the two passes of its step that serve contacts only,
+/// and with an optional direct velocity solve in place of Bullet's constraint solver.
+///
+/// Contacts: World adds no rigid bodies and gives every collider group 0 and mask 0
+/// (addIslandCollider), so no pair of colliders can ever touch; what the skipped passes
+/// compute is never read:
 /// - predictUnconstraintMotion: the positions at the end of the step, predicted into the
 ///   colliders' interpolation transforms (btMultiBody::predictPositionsMultiDof), for
 ///   continuous collision detection and contact generation; the dynamics read the real
@@ -54,11 +63,27 @@ namespace {
 /// still built. In the 2-link arm's step the two passes were 12 % of Bullet's
 /// instructions (docs/performance.md); the motion is the same to the bit, which the
 /// scenarios' byte-identical default outputs show.
-class IslandOnlyDynamicsWorld final : public btMultiBodyDynamicsWorld {
+///
+/// Direct solve (solver "direct", `solve` set): the constraint phase is Bullet's
+/// articulated-body pass (solveExternalForces: forward kinematics, gravity,
+/// v* = v + dt M^-1 (f - h), forces cleared) followed by `solve` instead of the island
+/// building and Bullet's constraint solver; internalSingleStepSimulation then integrates
+/// positions as always.
+class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
  public:
   using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+  std::function<void(double)> solve;  ///< the direct velocity solve, or empty: Bullet's solver
+
   void performDiscreteCollisionDetection() override {
     if (m_nonStaticRigidBodies.size() > 0) btMultiBodyDynamicsWorld::performDiscreteCollisionDetection();
+  }
+  void solveConstraints(btContactSolverInfo& info) override {
+    if (!solve) {
+      btMultiBodyDynamicsWorld::solveConstraints(info);
+      return;
+    }
+    solveExternalForces(info);
+    solve(info.m_timeStep);
   }
 
  protected:
@@ -76,7 +101,7 @@ struct World::BulletParts {
   btDbvtBroadphase broadphase;
   std::unique_ptr<btDantzigSolver> dantzig;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
-  std::unique_ptr<IslandOnlyDynamicsWorld> world;
+  std::unique_ptr<ClosedChainDynamicsWorld> world;
   btSphereShape island_shape{0.01};  // shared by all island-only colliders
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
@@ -99,7 +124,7 @@ World::World(const WorldConfig& config) : config_(config), parts_(std::make_uniq
   } else {
     p.solver = std::make_unique<btMultiBodyConstraintSolver>();
   }
-  p.world = std::make_unique<IslandOnlyDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
+  p.world = std::make_unique<ClosedChainDynamicsWorld>(&p.dispatcher, &p.broadphase, p.solver.get(), &p.collision_config);
   world_ = p.world.get();
   world_->setGravity(toBt(config_.gravity));
   auto& info = world_->getSolverInfo();
@@ -151,7 +176,15 @@ btMultiBodyConstraint* World::addConstraint(std::unique_ptr<btMultiBodyConstrain
   return raw;
 }
 
+void World::setDirectSolve(std::function<void(double dt)> solve) {
+  if (config_.solver != ConstraintSolverType::kDirect)
+    throw std::logic_error("World::setDirectSolve: the world's solver is " + toString(config_.solver) + ", not direct");
+  parts_->world->solve = std::move(solve);
+}
+
 void World::step() {
+  if (config_.solver == ConstraintSolverType::kDirect && !parts_->world->solve)
+    throw std::logic_error("World::step: the direct solver has no constraint solve (World::setDirectSolve)");
   world_->stepSimulation(config_.dt, 0, config_.dt);
   ++steps_;
 }
