@@ -7,6 +7,7 @@
 
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
+#include "scenarios/common/closed_chain_config.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/config_archive.hpp"
 
@@ -124,13 +125,7 @@ struct ParallelRobotConfig {
     a.visit("dt", dt, sp::inRange(0.0, 0.01, "be in (0, 0.01] s", true));
     a.visit("t_end", t_end, sp::inRange(0.0, 1e4, "be in (0, 1e4] s", true));
     a.visit("gravity", gravity, sp::inRange(0.0, 100.0, "be in [0, 100) m/s^2", false, true));
-    a.visitEnum("solver", solver, [](engine::ConstraintSolverType t) { return engine::toString(t); },
-                [](const std::string& s) { return engine::parseConstraintSolver(s); });
-    a.visit("solver_iterations", solver_iterations, sp::inRange(1, 10000, "be in [1, 10000]"));
-    a.visit("erp", erp, sp::inRange(0.0, 1.0, "be in [0, 1]"));
-    a.visit("max_applied_impulse", max_applied_impulse, sp::positive());
-    a.visitEnum("loop_projection", loop_projection, [](engine::LoopProjection p) { return engine::toString(p); },
-                [](const std::string& s) { return engine::parseLoopProjection(s); });
+    visitClosedChainSolver(a, *this);
     a.visit("gains", gains);
     a.visit("reference", reference);
     a.visit("effort_limit", effort_limit, sp::positive());

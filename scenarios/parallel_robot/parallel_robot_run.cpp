@@ -338,14 +338,7 @@ ParallelRobotResult runParallelRobot(const ParallelRobotConfig& config,
     throw engine::ModelError(path.string() + ": model '" + model.name +
                              "' names no <fbsim:task_frame> (parallel_robot tracks the task frame; docs/sdf_models.md)");
 
-  engine::WorldConfig wc;
-  wc.dt = config.dt;
-  wc.gravity = Eigen::Vector3d(0, 0, -config.gravity);
-  wc.solver = config.solver;
-  wc.solver_iterations = config.solver_iterations;
-  wc.erp = config.erp;
-  wc.max_applied_impulse = config.max_applied_impulse;
-  engine::World world(wc);
+  engine::World world(closedChainWorldConfig(config));
   engine::Mechanism mech(std::move(model), world);
 
   const std::vector<int>& coords = mech.model().task.coordinates;

@@ -13,6 +13,7 @@
 #include "engine/render/camera.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
+#include "scenarios/common/closed_chain_config.hpp"
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/config_archive.hpp"
 #include "scenarios/stewart/stewart_recovery.hpp"
@@ -237,13 +238,7 @@ struct StewartScenarioConfig {
     a.visit("model_check", model_check);
     a.visitEnum("fault", fault, [](StewartFault f) { return toString(f); },
                 [](const std::string& s) { return parseStewartFault(s); });
-    a.visitEnum("solver", solver, [](engine::ConstraintSolverType t) { return engine::toString(t); },
-                [](const std::string& s) { return engine::parseConstraintSolver(s); });
-    a.visit("solver_iterations", solver_iterations, sp::inRange(1, 10000, "be in [1, 10000]"));
-    a.visit("erp", erp, sp::inRange(0.0, 1.0, "be in [0, 1]"));
-    a.visit("max_applied_impulse", max_applied_impulse, sp::positive());
-    a.visitEnum("loop_projection", loop_projection, [](engine::LoopProjection p) { return engine::toString(p); },
-                [](const std::string& s) { return engine::parseLoopProjection(s); });
+    visitClosedChainSolver(a, *this);
     a.visit("loop_error_limit", loop_error_limit, sp::positive());
     a.visit("divergence_limit", divergence_limit, sp::positive());
     a.visit("condition_warning", condition_warning, sp::atLeast(1.0, "be >= 1 and finite"));

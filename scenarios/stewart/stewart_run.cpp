@@ -130,14 +130,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   const double t_end = model_check ? config.model_check.t_end : config.t_end;
   const StewartVector6 q_start = model_check ? StewartVector6::Zero() : toVector6(config.q0);
 
-  engine::WorldConfig wc;
-  wc.dt = config.dt;
-  wc.gravity = Eigen::Vector3d(0, 0, -config.gravity);
-  wc.solver = config.solver;
-  wc.solver_iterations = config.solver_iterations;
-  wc.erp = config.erp;
-  wc.max_applied_impulse = config.max_applied_impulse;
-  engine::World world(wc);
+  engine::World world(closedChainWorldConfig(config));
   engine::StewartModelOptions mo;
   mo.q_initial = q_start;
   // With the stroke enforced by the physics, a start outside it is refused up front (a
