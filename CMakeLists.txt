@@ -51,6 +51,13 @@ function(fbsim_target_warnings target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
+  # With ASan/UBSan, GCC 12 reports -Wmaybe-uninitialized inside libstdc++ (std::regex's
+  # std::function moves, pulled in by sdformat's headers in engine/sdf_model.cpp): the
+  # instrumentation defeats the analysis (GCC's manual warns of such false positives). The
+  # normal build keeps the warning.
+  if(FBSIM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(FBSIM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
