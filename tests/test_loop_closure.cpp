@@ -12,6 +12,7 @@
 #include "engine/multibody_kinematics.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
+#include "stewart_engine_test_support.hpp"
 #include "stewart_test_support.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -26,20 +27,8 @@ namespace {
 
 using control::StewartVector6;
 using fbsim::testing::randomPose;
+using fbsim::testing::randomizeVelocities;
 using fbsim::testing::stewartPreset;
-
-// Random velocities of every body that do NOT respect the loops (legs and platform
-// independently), so the velocity projection has something to do.
-void randomizeVelocities(StewartModel& model, std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (int i = 0; i < 6; ++i) {
-    MultiBody& leg = model.leg(i);
-    leg.setState(leg.q(), Eigen::Vector3d(u(rng), u(rng), u(rng)));
-  }
-  btMultiBody& p = model.platform().bullet();
-  p.setBaseVel(btVector3(u(rng), u(rng), u(rng)));
-  p.setBaseOmega(btVector3(u(rng), u(rng), u(rng)));
-}
 
 // The whole system's mass matrix in the stacked layout, assembled independently:
 // each leg's joint-space M from Bullet (computeMassMatrix), the platform's from its mass

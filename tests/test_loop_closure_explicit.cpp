@@ -16,6 +16,7 @@
 #include "engine/sdf_model.hpp"
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
+#include "stewart_engine_test_support.hpp"
 #include "stewart_test_support.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -31,6 +32,7 @@ namespace {
 
 using control::StewartVector6;
 using fbsim::testing::randomPose;
+using fbsim::testing::randomizeVelocities;
 using fbsim::testing::stewartPreset;
 
 // M^-1 of one body from Bullet's articulated-body algorithm (unit generalized forces
@@ -82,17 +84,6 @@ void expectExplicitAlgebraMatchesBullet(LoopClosure& loops, const std::string& w
     offset += static_cast<int>(s);
   }
   EXPECT_EQ(offset, loops.numVelocities()) << what;
-}
-
-void randomizeVelocities(StewartModel& model, std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (int i = 0; i < 6; ++i) {
-    MultiBody& leg = model.leg(i);
-    leg.setState(leg.q(), Eigen::Vector3d(u(rng), u(rng), u(rng)));
-  }
-  btMultiBody& p = model.platform().bullet();
-  p.setBaseVel(btVector3(u(rng), u(rng), u(rng)));
-  p.setBaseOmega(btVector3(u(rng), u(rng), u(rng)));
 }
 
 TEST(LoopClosureExplicit, StewartJacobianAndInverseMassAreBullets) {
