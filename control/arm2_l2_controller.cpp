@@ -98,10 +98,12 @@ void validateArm2L2Params(const Arm2L2Params& p) {
   }
 }
 
-Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
+namespace {
+// dH/dX and H from M(q) or dM/dq2 already evaluated (the public functions and
+// Arm2HamiltonianAtPayload share them).
+Vector5d hamiltonianGradient(const Arm2L2Params& params, const Eigen::Matrix2d& dM_dq2, double theta,
+                             const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
   // d/dq_i (1/2 p' M^-1 p) at fixed p = -1/2 q' dM/dq_i q'; M depends on q2 only.
-  const Eigen::Matrix2d dM_dq2 = computeArm2MassMatrixDerivativeQ2(model, theta, q);
   Vector5d g;
   g(0) = params.lambda(0) * (q(0) - params.q0(0));
   g(1) = -0.5 * qdot.dot(dM_dq2 * qdot) + params.lambda(1) * (q(1) - params.q0(1));
@@ -111,22 +113,47 @@ Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Para
   return g;
 }
 
-double computeArm2Hamiltonian(const Arm2Model& model, const Arm2L2Params& params, double theta,
-                              const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
+double hamiltonian(const Arm2L2Params& params, const Eigen::Matrix2d& M, double theta, const Eigen::Vector2d& q,
+                   const Eigen::Vector2d& qdot, double thetahat) {
   const Eigen::Vector2d e = q - params.q0;
   const double dtheta = thetahat - theta;
-  return computeArm2KineticEnergy(model, theta, q, qdot) + 0.5 * e.dot(params.lambda.cwiseProduct(e)) +
-         0.5 * params.gamma0 * dtheta * dtheta;
+  const double kinetic = 0.5 * qdot.dot(M * qdot);  // computeArm2KineticEnergy
+  return kinetic + 0.5 * e.dot(params.lambda.cwiseProduct(e)) + 0.5 * params.gamma0 * dtheta * dtheta;
+}
+}  // namespace
+
+Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Params& params, double theta,
+                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
+  return hamiltonianGradient(params, computeArm2MassMatrixDerivativeQ2(model, theta, q), theta, q, qdot, thetahat);
+}
+
+double computeArm2Hamiltonian(const Arm2Model& model, const Arm2L2Params& params, double theta,
+                              const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) {
+  return hamiltonian(params, computeArm2MassMatrix(model, theta, q), theta, q, qdot, thetahat);
+}
+
+Arm2HamiltonianAtPayload::Arm2HamiltonianAtPayload(const Arm2Model& model, const Arm2L2Params& params, double theta)
+    : params_(params), theta_(theta), lumped_(computeArm2Lumped(model, theta)) {}
+
+Arm2HamiltonianAtPayload::Value Arm2HamiltonianAtPayload::operator()(const Eigen::Vector2d& q,
+                                                                    const Eigen::Vector2d& qdot,
+                                                                    double thetahat) const {
+  const double s2 = std::sin(q(1));
+  const double c2 = std::cos(q(1));
+  Value v;
+  v.H = hamiltonian(params_, computeArm2MassMatrix(lumped_, c2), theta_, q, qdot, thetahat);
+  v.dHdX = hamiltonianGradient(params_, computeArm2MassMatrixDerivativeQ2(lumped_, s2), theta_, q, qdot, thetahat);
+  return v;
 }
 
 namespace {
-// The formulas of the public functions below with the gravity regressor Phi(q) given, so
-// that one controller step evaluates it (two cosines) once instead of three times; the
-// arithmetic is the same, so are the numbers.
-Eigen::Vector2d preFeedbackTorque(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q,
+// The formulas of the public functions below with the gravity terms G0(q) and Phi(q)
+// given, so that one controller step evaluates cos q1 and cos(q1 + q2) once instead of
+// four times each; the arithmetic is the same, so are the numbers.
+Eigen::Vector2d preFeedbackTorque(const Arm2L2Params& params, const Eigen::Vector2d& q, const Eigen::Vector2d& G0,
                                   const Eigen::Vector2d& Phi, const Eigen::Vector2d& qdot,
                                   const Eigen::Vector2d& qdot_delayed, double thetahat, double thetahat_delayed) {
-  return computeArm2NominalGravity(model, q) + 0.5 * Phi * thetahat + 0.5 * Phi * thetahat_delayed -
+  return G0 + 0.5 * Phi * thetahat + 0.5 * Phi * thetahat_delayed -
          params.lambda.cwiseProduct(q - params.q0) - params.k_d.cwiseProduct(qdot_delayed) -
          params.k_d1.cwiseProduct(qdot);
 }
@@ -159,7 +186,8 @@ Eigen::Vector2d computeArm2PreFeedbackTorque(const Arm2Model& model, const Arm2L
                                              const Eigen::Vector2d& qdot_delayed, double thetahat,
                                              double thetahat_delayed) {
   const Eigen::Vector2d Phi = computeArm2GravityRegressor(model, q);
-  return preFeedbackTorque(model, params, q, Phi, qdot, qdot_delayed, thetahat, thetahat_delayed);
+  return preFeedbackTorque(params, q, computeArm2NominalGravity(model, q), Phi, qdot, qdot_delayed, thetahat,
+                           thetahat_delayed);
 }
 
 double computeArm2ThetaHatRate(const Arm2Model& model, const Arm2L2Params& params, const Eigen::Vector2d& q,
@@ -245,12 +273,17 @@ const Arm2L2Output& Arm2L2Controller::computeOutput(const Arm2L2Input& in) {
   out_.thetahat = thetahat_;
   out_.thetahat_delayed = scratch1_(0);
 
-  const Eigen::Vector2d Phi = computeArm2GravityRegressor(model_, q);  // once per step (the same numbers)
-  out_.tau_pre = preFeedbackTorque(model_, params_, q, Phi, qdot, out_.qdot_delayed, out_.thetahat,
-                                   out_.thetahat_delayed);
+  // cos q1, cos(q1 + q2) and sin q2 once per step (the same numbers as the functions of q).
+  const double cos_q1 = std::cos(q(0));
+  const double cos_q12 = std::cos(q(0) + q(1));
+  const Eigen::Vector2d Phi = computeArm2GravityRegressor(model_, cos_q1, cos_q12);
+  out_.tau_pre = preFeedbackTorque(params_, q, computeArm2NominalGravity(model_, cos_q1, cos_q12), Phi, qdot,
+                                   out_.qdot_delayed, out_.thetahat, out_.thetahat_delayed);
   const double theta_gradient =
       params_.gradient_theta == Arm2GradientTheta::Oracle ? params_.theta_oracle : thetahat_;
-  out_.dHdX = computeArm2HamiltonianGradient(model_, params_, theta_gradient, q, qdot, thetahat_);
+  out_.dHdX = hamiltonianGradient(
+      params_, computeArm2MassMatrixDerivativeQ2(computeArm2Lumped(model_, theta_gradient), std::sin(q(1))),
+      theta_gradient, q, qdot, thetahat_);
   out_.z = computeArm2PenaltyOutput(params_, out_.dHdX);
   if (params_.law == Arm2L2Law::Full) {
     const Matrix5d A = j1MinusR1(params_, Phi);

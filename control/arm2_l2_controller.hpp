@@ -138,6 +138,25 @@ Vector5d computeArm2HamiltonianGradient(const Arm2Model& model, const Arm2L2Para
 double computeArm2Hamiltonian(const Arm2Model& model, const Arm2L2Params& params, double theta,
                               const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat);
 
+/// H of (5.5) and dH/dX at one fixed payload value theta (the measured dissipation's
+/// truth, evaluated at every sample): the lumped constants of M(q; theta) once, sin q2
+/// and cos q2 once per evaluation. The same numbers as computeArm2Hamiltonian and
+/// computeArm2HamiltonianGradient with that theta.
+class Arm2HamiltonianAtPayload {
+ public:
+  Arm2HamiltonianAtPayload(const Arm2Model& model, const Arm2L2Params& params, double theta);
+  struct Value {
+    double H = 0.0;                    ///< [J]
+    Vector5d dHdX = Vector5d::Zero();  ///< dH/dX
+  };
+  Value operator()(const Eigen::Vector2d& q, const Eigen::Vector2d& qdot, double thetahat) const;
+
+ private:
+  Arm2L2Params params_;
+  double theta_;
+  Arm2Lumped lumped_;
+};
+
 /// Pre-feedback torque (5.7) without u [N m].
 Eigen::Vector2d computeArm2PreFeedbackTorque(const Arm2Model& model, const Arm2L2Params& params,
                                              const Eigen::Vector2d& q, const Eigen::Vector2d& qdot,

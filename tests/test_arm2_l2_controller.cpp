@@ -324,6 +324,25 @@ TEST(Arm2L2Controller, DissipationIdentityAndWhereTheoremFourOneNeedsMore) {
   EXPECT_NEAR(Vdot, 0.5 * x.dot(params.Q * x), 1e-12);
 }
 
+TEST(Arm2L2Controller, HamiltonianAtPayloadIsTheFreeFunctionsBitForBit) {
+  // The scenario's per-sample evaluation (lumped constants once, sin q2 and cos q2 once)
+  // must be the same numbers as H and dH/dX evaluated term by term.
+  const Arm2Model model = arm2HandModel();
+  const Arm2L2Params params = handParams();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (const double theta : {0.0, 0.5, 1.7}) {
+    const Arm2HamiltonianAtPayload at(model, params, theta);
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector2d q(u(rng), u(rng)), qd(u(rng), u(rng));
+      const double thetahat = u(rng);
+      const Arm2HamiltonianAtPayload::Value v = at(q, qd, thetahat);
+      EXPECT_EQ(v.H, computeArm2Hamiltonian(model, params, theta, q, qd, thetahat)) << i;
+      EXPECT_EQ(v.dHdX, computeArm2HamiltonianGradient(model, params, theta, q, qd, thetahat)) << i;
+    }
+  }
+}
+
 TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
   const Arm2Model model = arm2HandModel();
   Arm2L2Params params = handParams();  // dt = 0.01, h = 0.02: two whole steps
@@ -343,6 +362,7 @@ TEST(Arm2L2Controller, StepBookkeepingDelaysAndEuler) {
     EXPECT_EQ(out.tau_pre,
               computeArm2PreFeedbackTorque(model, params, q, qd, qd_h, thetahat_before, out.thetahat_delayed));
     EXPECT_EQ(out.dHdX(4), 0.0);  // certainty equivalence: theta := thetahat
+    EXPECT_EQ(out.dHdX, computeArm2HamiltonianGradient(model, params, thetahat_before, q, qd, thetahat_before)) << k;
     EXPECT_EQ(out.u, computeArm2L2Input(model, params, ctrl.Q_inv(), q, out.dHdX));
     EXPECT_EQ(out.tau, out.tau_pre + out.u);
     EXPECT_EQ(out.thetahat_rate, computeArm2ThetaHatRate(model, params, q, qd, qd_h));

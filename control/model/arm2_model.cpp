@@ -48,26 +48,12 @@ Arm2Lumped computeArm2Lumped(const Arm2Model& model, double m_p) {
 }
 
 Eigen::Matrix2d computeArm2MassMatrix(const Arm2Model& model, double m_p, const Eigen::Vector2d& q) {
-  const Arm2Lumped c = computeArm2Lumped(model, m_p);
-  const double c2 = std::cos(q(1));
-  Eigen::Matrix2d M;
-  M(0, 0) = c.m1bar + c.m2bar + 2.0 * c.m3bar * c2;
-  M(0, 1) = c.m2bar + c.m3bar * c2;
-  M(1, 0) = M(0, 1);
-  M(1, 1) = c.m2bar;
-  return M;
+  return computeArm2MassMatrix(computeArm2Lumped(model, m_p), std::cos(q(1)));
 }
 
 Eigen::Matrix2d computeArm2MassMatrixDerivativeQ2(const Arm2Model& model, double m_p,
                                                   const Eigen::Vector2d& q) {
-  const Arm2Lumped c = computeArm2Lumped(model, m_p);
-  const double s2 = std::sin(q(1));
-  Eigen::Matrix2d dM;
-  dM(0, 0) = -2.0 * c.m3bar * s2;
-  dM(0, 1) = -c.m3bar * s2;
-  dM(1, 0) = dM(0, 1);
-  dM(1, 1) = 0.0;
-  return dM;
+  return computeArm2MassMatrixDerivativeQ2(computeArm2Lumped(model, m_p), std::sin(q(1)));
 }
 
 Eigen::Matrix2d computeArm2CoriolisMatrix(const Arm2Model& model, double m_p, const Eigen::Vector2d& q,
@@ -90,17 +76,11 @@ Eigen::Vector2d computeArm2Gravity(const Arm2Model& model, double m_p, const Eig
 }
 
 Eigen::Vector2d computeArm2NominalGravity(const Arm2Model& model, const Eigen::Vector2d& q) {
-  const double c1 = std::cos(q(0));
-  const double c12 = std::cos(q(0) + q(1));
-  const double a = model.m1 * model.lc1 + model.m2 * model.l1;  // (5.3) with lc1 for link 1
-  const double b = model.m2 * model.lc2;
-  return {a * model.g * c1 + b * model.g * c12, b * model.g * c12};
+  return computeArm2NominalGravity(model, std::cos(q(0)), std::cos(q(0) + q(1)));
 }
 
 Eigen::Vector2d computeArm2GravityRegressor(const Arm2Model& model, const Eigen::Vector2d& q) {
-  const double c1 = std::cos(q(0));
-  const double c12 = std::cos(q(0) + q(1));
-  return {model.l1 * model.g * c1 + model.l2 * model.g * c12, model.l2 * model.g * c12};
+  return computeArm2GravityRegressor(model, std::cos(q(0)), std::cos(q(0) + q(1)));
 }
 
 Eigen::Vector2d computeArm2TipPosition(const Arm2Model& model, const Eigen::Vector2d& q) {

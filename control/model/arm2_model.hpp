@@ -66,6 +66,35 @@ struct Arm2Lumped {
   double m5bar = 0.0;  ///< m2 lc2 + m_p l2                             [kg m]
 };
 
+/// The terms of (5.1)-(5.4) from the trigonometric functions of q they use, for a caller
+/// that evaluates several terms at one q (a controller step: one cosine per angle instead
+/// of one per term). The functions below that take q are these with cos q1, cos(q1 + q2),
+/// sin q2 or cos q2 evaluated: the same arithmetic, so the same numbers.
+inline Eigen::Vector2d computeArm2NominalGravity(const Arm2Model& model, double cos_q1, double cos_q12) {
+  const double a = model.m1 * model.lc1 + model.m2 * model.l1;  // (5.3) with lc1 for link 1
+  const double b = model.m2 * model.lc2;
+  return {a * model.g * cos_q1 + b * model.g * cos_q12, b * model.g * cos_q12};
+}
+inline Eigen::Vector2d computeArm2GravityRegressor(const Arm2Model& model, double cos_q1, double cos_q12) {
+  return {model.l1 * model.g * cos_q1 + model.l2 * model.g * cos_q12, model.l2 * model.g * cos_q12};
+}
+inline Eigen::Matrix2d computeArm2MassMatrix(const Arm2Lumped& c, double cos_q2) {
+  Eigen::Matrix2d M;
+  M(0, 0) = c.m1bar + c.m2bar + 2.0 * c.m3bar * cos_q2;
+  M(0, 1) = c.m2bar + c.m3bar * cos_q2;
+  M(1, 0) = M(0, 1);
+  M(1, 1) = c.m2bar;
+  return M;
+}
+inline Eigen::Matrix2d computeArm2MassMatrixDerivativeQ2(const Arm2Lumped& c, double sin_q2) {
+  Eigen::Matrix2d dM;
+  dM(0, 0) = -2.0 * c.m3bar * sin_q2;
+  dM(0, 1) = -c.m3bar * sin_q2;
+  dM(1, 0) = dM(0, 1);
+  dM(1, 1) = 0.0;
+  return dM;
+}
+
 /// Checks the link parameters.
 /// @throws std::invalid_argument naming the parameter if one is non-positive, not finite,
 ///         or lc_i > l_i.

@@ -62,12 +62,19 @@ void DelayLine::push(const Eigen::Ref<const Eigen::VectorXd>& x) {
     throw std::invalid_argument("DelayLine::push: sample has size " + std::to_string(x.size()) + ", expected " +
                                 std::to_string(dim_));
   }
-  double* slot = buffer_.data() + (pushed_ % capacity_) * dim_;
+  double* slot = buffer_.data() + next_slot_ * dim_;
   for (Eigen::Index i = 0; i < dim_; ++i) slot[i] = x(i);
   ++pushed_;
+  if (++next_slot_ == capacity_) next_slot_ = 0;
 }
 
-const double* DelayLine::sample(std::int64_t k) const { return buffer_.data() + (k % capacity_) * dim_; }
+const double* DelayLine::sample(std::int64_t k) const {
+  // Slot k mod capacity_ for a stored k (pushed_ - capacity_ <= k < pushed_), counted back
+  // from the next slot.
+  std::int64_t slot = next_slot_ - (pushed_ - k);
+  if (slot < 0) slot += capacity_;
+  return buffer_.data() + slot * dim_;
+}
 
 void DelayLine::evaluatePhi(double s, Eigen::Ref<Eigen::VectorXd> out) const {
   if (has_constant_) {
@@ -127,6 +134,9 @@ Eigen::VectorXd DelayLine::delayed() const {
   return out;
 }
 
-void DelayLine::reset() { pushed_ = 0; }
+void DelayLine::reset() {
+  pushed_ = 0;
+  next_slot_ = 0;
+}
 
 }  // namespace fbsim::control

@@ -88,6 +88,7 @@ class DelayLine {
   std::int64_t capacity_;  // samples kept
   std::vector<double> buffer_;  // capacity_ x dim_, sample k at slot k mod capacity_
   std::int64_t pushed_ = 0;
+  std::int64_t next_slot_ = 0;  // pushed_ mod capacity_, kept by wrapping (no division per sample)
 };
 
 }  // namespace fbsim::control

@@ -183,14 +183,26 @@ inline Arm2Plant buildArm2Plant(const Arm2DelayConfig& cfg) {
 
 /// Square disturbance w_k for step k (held over [t_k, t_k + dt)): on for
 /// round(t_on/dt) <= k < round(t_off/dt), so [1.0, 1.5) s is exactly 500 steps at 1 ms.
-/// The step bounds are compared in double (exact for k < 2^53), so a t_off far beyond the
-/// horizon (1e300 s) means "until the end" instead of overflowing an integer.
+/// The step bounds are kept in double (exact for k < 2^53), so a t_off far beyond the
+/// horizon (1e300 s) means "until the end" instead of overflowing an integer. The bounds
+/// are computed once; a run asks at() every step.
+struct Arm2SquareDisturbance {
+  explicit Arm2SquareDisturbance(const Arm2DelayConfig& cfg)
+      : k_on(std::round(cfg.disturbance.t_on / cfg.dt)),
+        k_off(std::round(cfg.disturbance.t_off / cfg.dt)),
+        amplitude(cfg.disturbance.amplitude[0], cfg.disturbance.amplitude[1]) {}
+  Eigen::Vector2d at(std::int64_t k) const {
+    const auto kd = static_cast<double>(k);
+    if (kd >= k_on && kd < k_off) return amplitude;
+    return Eigen::Vector2d::Zero();
+  }
+  double k_on, k_off;
+  Eigen::Vector2d amplitude;
+};
+
+/// w_k of the config's square disturbance (Arm2SquareDisturbance::at).
 inline Eigen::Vector2d disturbanceAtStep(const Arm2DelayConfig& cfg, std::int64_t k) {
-  const double k_on = std::round(cfg.disturbance.t_on / cfg.dt);
-  const double k_off = std::round(cfg.disturbance.t_off / cfg.dt);
-  const auto kd = static_cast<double>(k);
-  if (kd >= k_on && kd < k_off) return {cfg.disturbance.amplitude[0], cfg.disturbance.amplitude[1]};
-  return Eigen::Vector2d::Zero();
+  return Arm2SquareDisturbance(cfg).at(k);
 }
 
 /// What one run measured, beyond the JSON summary (for tests and the binary's stdout).
@@ -231,6 +243,8 @@ struct Arm2CaseRun {
         // V(t): history integral through a delay line on the cumulative integral
         // C(s) = int_{-h}^{s} c, which is c0 (s + h) on the initial function (at rest at X0's
         // position, thetahat = phi).
+        disturbance(cfg_in),
+        hamiltonian_at_truth(model_in, params_in, theta_in),
         c0([&] {
           const control::Vector5d x_phi = control::computeArm2HamiltonianGradient(
               model_in, params_in, theta_in, q_init, params_in.qdot_initial, params_in.thetahat_initial);
@@ -258,6 +272,8 @@ struct Arm2CaseRun {
   double dt;
   double gamma2;
   Eigen::Vector2d r_weight;  ///< R - gd gd'/(2 gamma^2), momentum block
+  Arm2SquareDisturbance disturbance;
+  control::Arm2HamiltonianAtPayload hamiltonian_at_truth;  ///< H, dH/dX at theta
   double c0;
   control::DelayLine cumulative;
   Eigen::VectorXd scratch = Eigen::VectorXd::Zero(1);
@@ -289,7 +305,7 @@ struct Arm2CaseRun {
   control::Arm2L2Input input(std::int64_t, double t) const { return {t, q, qd}; }
   bool controllerFailed(const std::exception&, double) { return false; }
   bool act(std::int64_t k, double t, const control::Arm2L2Output& out) {
-    const Eigen::Vector2d w = disturbanceAtStep(cfg, k);
+    const Eigen::Vector2d w = disturbance.at(k);
     last_tau = out.tau;
     last_u = out.u;
     sample(k, t, out.z, w, out.thetahat);
@@ -316,14 +332,15 @@ struct Arm2CaseRun {
   void finish(std::int64_t k, double t) {
     const control::Vector5d x_ce =
         control::computeArm2HamiltonianGradient(model, params, controller.thetahat(), q, qd, controller.thetahat());
-    sample(k, t, control::computeArm2PenaltyOutput(params, x_ce), disturbanceAtStep(cfg, k), controller.thetahat());
+    sample(k, t, control::computeArm2PenaltyOutput(params, x_ce), disturbance.at(k), controller.thetahat());
   }
 
   // Sample k's record: the dissipation bookkeeping, the series, the CSV row.
   void sample(std::int64_t k, double t, const Eigen::Vector2d& z, const Eigen::Vector2d& w_k, double thetahat_k) {
-    const control::Vector5d x = control::computeArm2HamiltonianGradient(model, params, theta, q, qd, thetahat_k);
+    const control::Arm2HamiltonianAtPayload::Value at_truth = hamiltonian_at_truth(q, qd, thetahat_k);
+    const control::Vector5d& x = at_truth.dHdX;
     const double c = x.dot(params.Q * x);
-    const double H = control::computeArm2Hamiltonian(model, params, theta, q, qd, thetahat_k);
+    const double H = at_truth.H;
     const double z2 = z.squaredNorm();
     const double r = r_weight.dot(qd.cwiseAbs2());
     if (k == 0) {

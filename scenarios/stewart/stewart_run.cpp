@@ -255,48 +255,50 @@ struct StewartRun : StewartRunStats {
   }
   double time(std::int64_t) const { return world.time(); }
   bool measure(std::int64_t k, double t) {
-  s = model.measureTask(&q_prev);
-  q_prev = s.q;
-  q_des = desiredAt(t);
-  e = s.q - q_des;
-  if (k > 0 && s.qdot.allFinite()) {
-    if (has_pending) {
-      const StewartVector6 a_bullet = (s.qdot - pending_qdot) / config.dt;
-      const double r = (a_bullet - pending_accel).norm();
-      residual_sq += r * r;
-      accel_sq += pending_accel.squaredNorm();
-      residual_max_rel = std::max(residual_max_rel, r / std::max(pending_accel.norm(), 1e-12));
-      ++residual_samples;
-      has_pending = false;
+    s = model.measureTask(&q_prev);
+    q_prev = s.q;
+    q_des = desiredAt(t);
+    e = s.q - q_des;
+    if (k > 0 && s.qdot.allFinite()) {
+      if (has_pending) {
+        const StewartVector6 a_bullet = (s.qdot - pending_qdot) / config.dt;
+        const double r = (a_bullet - pending_accel).norm();
+        residual_sq += r * r;
+        accel_sq += pending_accel.squaredNorm();
+        residual_max_rel = std::max(residual_max_rel, r / std::max(pending_accel.norm(), 1e-12));
+        ++residual_samples;
+        has_pending = false;
+      }
+      if (model_check && t >= config.model_check.settle_time - 1e-12)
+        tracking_after_settle = std::max(tracking_after_settle, e.cwiseAbs().maxCoeff());
     }
-    if (model_check && t >= config.model_check.settle_time - 1e-12)
-      tracking_after_settle = std::max(tracking_after_settle, e.cwiseAbs().maxCoeff());
-  }
-  loop = model.loopClosureError();
-  max_loop = std::max(max_loop, loop);
-  // A run that leaves the valid range is stopped here and reported as such: the data
-  // up to this sample are kept, the summary says why and when.
-  // (The message is only formatted when a rule fires: no stream on the step path.)
-  if (!s.q.allFinite() || !s.qdot.allFinite() || e.cwiseAbs().maxCoeff() > config.divergence_limit ||
-      s.q(2) + geometry.neutral_height < 0.0 || loop > config.loop_error_limit) {
-    std::ostringstream why;
-    if (!s.q.allFinite() || !s.qdot.allFinite()) {
-      why << "the state became non-finite";
-    } else if (e.cwiseAbs().maxCoeff() > config.divergence_limit) {
-      why << "diverged: |q - qd| = " << e.cwiseAbs().maxCoeff() << " exceeds divergence_limit " << config.divergence_limit;
-    } else if (s.q(2) + geometry.neutral_height < 0.0) {
-      why << "left the workspace: the platform centre went below the base plane (z = "
-          << s.q(2) + geometry.neutral_height << " m)";
-    } else if (loop > config.loop_error_limit) {
-      why << "the closed chain came apart: loop-closure error " << loop << " m exceeds loop_error_limit "
-          << config.loop_error_limit << " m";
-    }
-    if (!why.str().empty()) {
+    loop = model.loopClosureError();
+    max_loop = std::max(max_loop, loop);
+    // A run that leaves the valid range is stopped here and reported as such: the data
+    // up to this sample are kept, the summary says why and when. Each rule is evaluated
+    // once; the message is only formatted when one fires (no stream on the step path).
+    const bool non_finite = !s.q.allFinite() || !s.qdot.allFinite();
+    const double error_max = e.cwiseAbs().maxCoeff();
+    const double centre_height = s.q(2) + geometry.neutral_height;
+    const bool diverged = error_max > config.divergence_limit;
+    const bool below_base = centre_height < 0.0;
+    const bool came_apart = loop > config.loop_error_limit;
+    if (non_finite || diverged || below_base || came_apart) {
+      std::ostringstream why;
+      if (non_finite) {
+        why << "the state became non-finite";
+      } else if (diverged) {
+        why << "diverged: |q - qd| = " << error_max << " exceeds divergence_limit " << config.divergence_limit;
+      } else if (below_base) {
+        why << "left the workspace: the platform centre went below the base plane (z = " << centre_height << " m)";
+      } else {
+        why << "the closed chain came apart: loop-closure error " << loop << " m exceeds loop_error_limit "
+            << config.loop_error_limit << " m";
+      }
       stop_reason = why.str();
       stopped_at = t;
       if (k == 0) throw engine::SimulationError(full_name + ": " + stop_reason + " at t = 0");
-      return false;
-    }
+    return false;
   }
   ts.push_back(t);
   errors.push_back(e);
@@ -305,18 +307,18 @@ struct StewartRun : StewartRunStats {
   void appendVisuals(std::vector<engine::PlacedGeometry>& scene) const { model.appendPlacedVisuals(scene); }
   void finish(std::int64_t, double) {}
   control::StewartControllerInput input(std::int64_t, double t) {
-  control::computeStewartLegJacobian(geometry, s.q, kin);
-  Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
-  // What the controller is given (a fault makes it wrong on purpose).
-  J_given = kin.J_L_q;
-  if (config.fault == StewartFault::kJacobian) J_given.rightCols<3>() *= 1.1;
-  if (config.fault == StewartFault::kRegressorSign) Y = -Y;
-  {
-    // Bullet's leg rates against the given Jacobian times Bullet's task rates.
-    const StewartVector6 Ld = model.legRates();
-    leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
-    jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qdot).cwiseAbs().maxCoeff());
-  }
+    control::computeStewartLegJacobian(geometry, s.q, kin);
+    Y = control::computeStewartGravityRegressor(geometry, s.q, kin, config.gravity);
+    // What the controller is given (a fault makes it wrong on purpose).
+    J_given = kin.J_L_q;
+    if (config.fault == StewartFault::kJacobian) J_given.rightCols<3>() *= 1.1;
+    if (config.fault == StewartFault::kRegressorSign) Y = -Y;
+    {
+      // Bullet's leg rates against the given Jacobian times Bullet's task rates.
+      const StewartVector6 Ld = model.legRates();
+      leg_rate_max = std::max(leg_rate_max, Ld.cwiseAbs().maxCoeff());
+      jac_mismatch_max = std::max(jac_mismatch_max, (Ld - J_given * s.qdot).cwiseAbs().maxCoeff());
+    }
     return {t, s.q, s.qdot, q_des, J_given, Y};
   }
   bool controllerFailed(const std::exception& err, double t) {
@@ -328,71 +330,71 @@ struct StewartRun : StewartRunStats {
     return true;
   }
   bool act(std::int64_t k, double t, const control::StewartControllerOutput& out) {
-  const double cond = out.condition_number_J_L;
-  if (cond < cond_min) cond_min = cond;
-  if (cond > cond_max) {
-    cond_max = cond;
-    cond_max_t = t;
-  }
-  if (cond > config.condition_warning) {
-    ++steps_near_singular;
-    if (!first_near_singular) first_near_singular = t;
-  }
-  // cond(J_L) is the controller's, of J_given: the same matrix unless a fault changed it,
-  // then the same SVD is not computed twice.
-  zeta_J = std::max(zeta_J, J_given == kin.J_L_q ? control::computeInverseJacobianInfNorm(kin.J_L_q, cond)
-                                                 : control::computeInverseJacobianInfNorm(kin.J_L_q));
-  zeta_Y = std::max(zeta_Y, control::computeRegressorInfNorm(Y));
-  for (int i = 0; i < 6; ++i) {
-    leg_min = std::min(leg_min, kin.L(i));
-    leg_max = std::max(leg_max, kin.L(i));
-  }
-  phihat_min = phihat_min.cwiseMin(out.phihat);
-  phihat_max = phihat_max.cwiseMax(out.phihat);
-  max_abs_tau = std::max(max_abs_tau, out.tau.cwiseAbs().maxCoeff());
-  const double cmd = out.tau_unsaturated.cwiseAbs().maxCoeff();
-  max_abs_tau_cmd = std::max(max_abs_tau_cmd, cmd);
-  if (!first_cmd_above_limit && cmd > tau_limit * (1 + 1e-12)) first_cmd_above_limit = t;
-  for (std::size_t i = 0; i < 6; ++i)
-    if (out.saturated[i] && !first_saturation[i]) first_saturation[i] = t;
+    const double cond = out.condition_number_J_L;
+    if (cond < cond_min) cond_min = cond;
+    if (cond > cond_max) {
+      cond_max = cond;
+      cond_max_t = t;
+    }
+    if (cond > config.condition_warning) {
+      ++steps_near_singular;
+      if (!first_near_singular) first_near_singular = t;
+    }
+    // cond(J_L) is the controller's, of J_given: the same matrix unless a fault changed it,
+    // then the same SVD is not computed twice.
+    zeta_J = std::max(zeta_J, J_given == kin.J_L_q ? control::computeInverseJacobianInfNorm(kin.J_L_q, cond)
+                                                   : control::computeInverseJacobianInfNorm(kin.J_L_q));
+    zeta_Y = std::max(zeta_Y, control::computeRegressorInfNorm(Y));
+    for (int i = 0; i < 6; ++i) {
+      leg_min = std::min(leg_min, kin.L(i));
+      leg_max = std::max(leg_max, kin.L(i));
+    }
+    phihat_min = phihat_min.cwiseMin(out.phihat);
+    phihat_max = phihat_max.cwiseMax(out.phihat);
+    max_abs_tau = std::max(max_abs_tau, out.tau.cwiseAbs().maxCoeff());
+    const double cmd = out.tau_unsaturated.cwiseAbs().maxCoeff();
+    max_abs_tau_cmd = std::max(max_abs_tau_cmd, cmd);
+    if (!first_cmd_above_limit && cmd > tau_limit * (1 + 1e-12)) first_cmd_above_limit = t;
+    for (std::size_t i = 0; i < 6; ++i)
+      if (out.saturated[i] && !first_saturation[i]) first_saturation[i] = t;
 
-  StewartVector6 tau_applied = out.tau;
-  if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12) {
-    tau_applied.array() += config.impulse.amplitude;
-    max_abs_tau_impulse = std::max(max_abs_tau_impulse, tau_applied.cwiseAbs().maxCoeff());
-  }
-  max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
-  model.addLegForces(tau_applied);
-  if (const auto* terms = modelTermsOf(controller)) {
-    // The analytic model's acceleration under the force Bullet receives, with the model's
-    // own (correct) J_L: compared with Bullet's at the next sample.
-    const auto& m = terms->model;
-    pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qdot - m.G);
-    pending_qdot = s.qdot;
-    has_pending = true;
-  }
+    StewartVector6 tau_applied = out.tau;
+    if (with_impulse && t >= config.impulse.t_on - 1e-12 && t < config.impulse.t_off - 1e-12) {
+      tau_applied.array() += config.impulse.amplitude;
+      max_abs_tau_impulse = std::max(max_abs_tau_impulse, tau_applied.cwiseAbs().maxCoeff());
+    }
+    max_abs_tau_applied = std::max(max_abs_tau_applied, tau_applied.cwiseAbs().maxCoeff());
+    model.addLegForces(tau_applied);
+    if (const auto* terms = modelTermsOf(controller)) {
+      // The analytic model's acceleration under the force Bullet receives, with the model's
+      // own (correct) J_L: compared with Bullet's at the next sample.
+      const auto& m = terms->model;
+      pending_accel = m.M.ldlt().solve(m.J_L.transpose() * tau_applied - m.C * s.qdot - m.G);
+      pending_qdot = s.qdot;
+      has_pending = true;
+    }
 
-  if (csv && k % config.csv_stride == 0) {
-    std::vector<double>& row = csv_row;  // reused: no allocation per row
-    row.clear();
-    row.push_back(t);
-    for (int a = 0; a < 6; ++a) row.push_back(s.q(a));
-    for (int a = 0; a < 6; ++a) row.push_back(q_des(a));
-    for (int i = 0; i < 6; ++i) row.push_back(kin.L(i));
-    for (int i = 0; i < 6; ++i) row.push_back(tau_applied(i));
-    for (int i = 0; i < 6; ++i) row.push_back(out.tau_unsaturated(i));
-    for (int p = 0; p < 3; ++p) row.push_back(out.phihat(p));
-    row.push_back(loop);
-    row.push_back(cond);
-    csv->row(row);
-  }
-  world.step();
-  double drift = 0.0;
-  try {
-    drift = model.projectLoops(config.loop_projection).position_error_before;
-  } catch (const engine::LoopClosureError& err) {
-    stop_reason = std::string("the closed chain came apart: ") + err.what();
-    stopped_at = world.time();
+    if (csv && k % config.csv_stride == 0) {
+      std::vector<double>& row = csv_row;  // reused: no allocation per row
+      row.clear();
+      row.push_back(t);
+      for (int a = 0; a < 6; ++a) row.push_back(s.q(a));
+      for (int a = 0; a < 6; ++a) row.push_back(q_des(a));
+      for (int i = 0; i < 6; ++i) row.push_back(kin.L(i));
+      for (int i = 0; i < 6; ++i) row.push_back(tau_applied(i));
+      for (int i = 0; i < 6; ++i) row.push_back(out.tau_unsaturated(i));
+      for (int p = 0; p < 3; ++p) row.push_back(out.phihat(p));
+      row.push_back(loop);
+      row.push_back(cond);
+      csv->row(row);
+    }
+    world.step();
+    double drift = 0.0;
+    try {
+      drift = model.projectLoops(config.loop_projection).position_error_before;
+    } catch (const engine::LoopClosureError& err) {
+      stop_reason = std::string("the closed chain came apart: ") + err.what();
+      stopped_at = world.time();
     return false;
   }
   max_drift = std::max(max_drift, drift);
