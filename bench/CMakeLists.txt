@@ -8,6 +8,9 @@ foreach(source ${FBSIM_BENCH_SOURCES})
   if(name STREQUAL "bench_parallel_robot")  # runs the scenario's own run (its library)
     target_link_libraries(${name} PRIVATE fbsim_parallel_robot_scenario)
   endif()
+  if(name STREQUAL "bench_arm3")
+    target_link_libraries(${name} PRIVATE fbsim_arm3_scenario)
+  endif()
 endforeach()
 # The side-by-side with MuJoCo (Debian's libmujoco-dev, scripts/packages.txt). Found by hand:
 # Debian 12's mujocoConfig.cmake names /usr/include/libqhull_r, which that package does not

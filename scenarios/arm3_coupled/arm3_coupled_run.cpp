@@ -416,7 +416,9 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
   Arm3Run run{config, name, dt, n_steps, lockstep, body, unc, dist, eta, pf, pf_state, controller,
               csv ? &*csv : nullptr, result, e2_all, chi_all, d_all, eta_max, tau_max_abs, saturated_steps,
               {}, {}, {}, {}, {}};
+  const auto loop_start = std::chrono::steady_clock::now();
   (void)runLockstep(controller, run, {n_steps, dt, recorder, show_progress ? &progress : nullptr});
+  result.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
   if (csv) csv->close();
   result.steps = n_steps;

@@ -37,6 +37,7 @@ struct Arm3RunResult {
   Eigen::MatrixXd tau;          ///< controller torque per step [N m]
   long steps = 0;
   double wall_seconds = 0.0;    ///< not written to any file (outputs stay deterministic)
+  double loop_seconds = 0.0;    ///< wall time of the lockstep loop alone (bench/bench_arm3)
 };
 
 /// Runs `kind` with `config` (validated first). With `out_dir`, writes <out_dir>/data.csv
