@@ -205,14 +205,24 @@ double computeDHatRate(double Gamma_D, double lambda_D, double D_hat, const Eige
   return Gamma_D * e2.dot(g * phi_d) - Gamma_D * lambda_D * D_hat;
 }
 
-Eigen::MatrixXd computeThetaHatRate(double Gamma_Theta, double lambda_Theta, const Eigen::MatrixXd& Theta_hat,
-                                    const Eigen::VectorXd& Phi, const Eigen::Vector3d& e2) {
+void computeThetaHatRate(double Gamma_Theta, double lambda_Theta, const Eigen::MatrixXd& Theta_hat,
+                         const Eigen::VectorXd& Phi, const Eigen::Vector3d& e2, Eigen::MatrixXd& rate) {
   if (Theta_hat.rows() != Phi.size() || Theta_hat.cols() != 3) {
     throw std::invalid_argument("computeThetaHatRate: Theta_hat is " + std::to_string(Theta_hat.rows()) + " x " +
                                 std::to_string(Theta_hat.cols()) + ", expected " + std::to_string(Phi.size()) +
                                 " x 3");
   }
-  return Gamma_Theta * Phi * e2.transpose() - Gamma_Theta * lambda_Theta * Theta_hat;
+  // Gamma Phi e2^T - Gamma lambda Theta_hat, element by element as the one expression
+  // would evaluate it (the outer product first, then the difference), without its temporary.
+  rate.noalias() = Gamma_Theta * Phi * e2.transpose();
+  rate -= Gamma_Theta * lambda_Theta * Theta_hat;
+}
+
+Eigen::MatrixXd computeThetaHatRate(double Gamma_Theta, double lambda_Theta, const Eigen::MatrixXd& Theta_hat,
+                                    const Eigen::VectorXd& Phi, const Eigen::Vector3d& e2) {
+  Eigen::MatrixXd rate;
+  computeThetaHatRate(Gamma_Theta, lambda_Theta, Theta_hat, Phi, e2, rate);
+  return rate;
 }
 
 double computeVarthetaHatRate(double Gamma_vartheta, double lambda_vartheta, double vartheta_hat,
@@ -244,7 +254,8 @@ void computeNnacOutput(const NnacModel& model, const NnacState& state, const Nna
   out.phi_d = computePhiD(g, out.e2, p.eps_d);
   out.phi_rho = s.phi_rho ? computePhiRho(out.rho, out.e2, p.eps_rho, p.Gamma_r) : Eigen::Vector3d::Zero();
   if (s.neural_network) {
-    Eigen::VectorXd z(model.rbf.inputSize());
+    Eigen::VectorXd& z = out.z;
+    z.resize(model.rbf.inputSize());
     z.segment<3>(0) = out.e2;
     z.segment<3>(3) = input.q;
     z.segment<3>(6) = input.qdot;
@@ -255,6 +266,7 @@ void computeNnacOutput(const NnacModel& model, const NnacState& state, const Nna
     out.nn = state.Theta_hat.transpose() * out.Phi;
   } else {
     out.Phi.resize(0);
+    out.z.resize(0);
     out.nn.setZero();
   }
 
@@ -276,7 +288,7 @@ void computeNnacStateRate(const NnacModel& model, const NnacState& state, const 
   rate.e1_integral = out.e1;
   rate.D_hat = computeDHatRate(p.Gamma_D, p.lambda_D, state.D_hat, out.e2, out.dyn.g, out.phi_d);
   if (s.neural_network) {
-    rate.Theta_hat = computeThetaHatRate(p.Gamma_Theta, p.lambda_Theta, state.Theta_hat, out.Phi, out.e2);
+    computeThetaHatRate(p.Gamma_Theta, p.lambda_Theta, state.Theta_hat, out.Phi, out.e2, rate.Theta_hat);
   } else {
     rate.Theta_hat.resize(0, 3);
   }
@@ -287,10 +299,14 @@ void computeNnacStateRate(const NnacModel& model, const NnacState& state, const 
 }
 
 void stepNnacState(const NnacModel& model, NnacState& state, const NnacOutput& out, double dt) {
+  NnacStateRate rate;
+  stepNnacState(model, state, out, dt, rate);
+}
+
+void stepNnacState(const NnacModel& model, NnacState& state, const NnacOutput& out, double dt, NnacStateRate& rate) {
   if (!std::isfinite(dt) || dt <= 0.0) {
     throw std::invalid_argument("stepNnacState: dt = " + std::to_string(dt) + " must be positive");
   }
-  NnacStateRate rate;
   computeNnacStateRate(model, state, out, rate);
   state.e1_integral += dt * rate.e1_integral;
   state.D_hat += dt * rate.D_hat;
@@ -321,7 +337,7 @@ void Arm3Controller::advance(double dt) {
   if (!have_output_) {
     throw std::logic_error("Arm3Controller::advance: computeOutput must run first at this step");
   }
-  stepNnacState(model_, state_, out_, dt);
+  stepNnacState(model_, state_, out_, dt, rate_);
   have_output_ = false;
 }
 

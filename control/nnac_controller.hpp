@@ -182,6 +182,7 @@ struct NnacOutput {
   Eigen::Vector3d phi_rho = Eigen::Vector3d::Zero();  ///< (36), zero if unused
   Eigen::Vector3d nn = Eigen::Vector3d::Zero();       ///< Thetahat^T Phi, zero if unused
   Eigen::VectorXd Phi;                                ///< basis (N), empty without a network
+  Eigen::VectorXd z;                                  ///< the network's input [e2, q, q', (r)], empty without one
   double rho = 0.0;                                   ///< q^T q + q'^T q'
   double s = 0.0;                                     ///< e2^T g varthetahat u_c of (26)
   Arm3Data dyn;                                       ///< H, g, C, f at the measured state
@@ -207,6 +208,8 @@ void computeNnacStateRate(const NnacModel& model, const NnacState& state, const 
 /// with rho held over the step, as it is linear in r).
 /// @throws std::invalid_argument if dt <= 0.
 void stepNnacState(const NnacModel& model, NnacState& state, const NnacOutput& out, double dt);
+/// The same with the rates written into `rate` (reused: no allocation once sized).
+void stepNnacState(const NnacModel& model, NnacState& state, const NnacOutput& out, double dt, NnacStateRate& rate);
 
 // ---- building blocks (each tested on its own in tests/test_nnac_controller.cpp) ----
 
@@ -232,6 +235,9 @@ double computeDHatRate(double Gamma_D, double lambda_D, double D_hat, const Eige
 /// (27), second line (N x 3).
 Eigen::MatrixXd computeThetaHatRate(double Gamma_Theta, double lambda_Theta, const Eigen::MatrixXd& Theta_hat,
                                     const Eigen::VectorXd& Phi, const Eigen::Vector3d& e2);
+/// The same into `rate` (the same numbers; no allocation once rate is N x 3).
+void computeThetaHatRate(double Gamma_Theta, double lambda_Theta, const Eigen::MatrixXd& Theta_hat,
+                         const Eigen::VectorXd& Phi, const Eigen::Vector3d& e2, Eigen::MatrixXd& rate);
 /// (27), third line.
 double computeVarthetaHatRate(double Gamma_vartheta, double lambda_vartheta, double vartheta_hat,
                               const Eigen::Vector3d& e2, const Eigen::Matrix3d& g, const Eigen::Vector3d& u_c);
@@ -262,6 +268,7 @@ class Arm3Controller {
   NnacModel model_;
   NnacState state_;
   NnacOutput out_;
+  NnacStateRate rate_;  // advance()'s rates, reused
   bool have_output_ = false;
 };
 

@@ -57,10 +57,12 @@ void computePrefilterOutput(const PrefilterModel& model, const PrefilterState& s
 
 void stepPrefilter(const PrefilterModel& model, PrefilterState& state, const Eigen::Ref<const Eigen::VectorXd>& y_r) {
   requireSameSize(state, y_r.size(), "stepPrefilter");
-  const Eigen::VectorXd y = model.A_d(0, 0) * state.y + model.A_d(0, 1) * state.y_dot + model.B_d(0) * y_r;
-  const Eigen::VectorXd y_dot = model.A_d(1, 0) * state.y + model.A_d(1, 1) * state.y_dot + model.B_d(1) * y_r;
-  state.y = y;
-  state.y_dot = y_dot;
+  // Channel by channel (the same arithmetic as the vector expressions, without temporaries).
+  for (Eigen::Index i = 0; i < y_r.size(); ++i) {
+    const double y = state.y(i), y_dot = state.y_dot(i);
+    state.y(i) = model.A_d(0, 0) * y + model.A_d(0, 1) * y_dot + model.B_d(0) * y_r(i);
+    state.y_dot(i) = model.A_d(1, 0) * y + model.A_d(1, 1) * y_dot + model.B_d(1) * y_r(i);
+  }
 }
 
 }  // namespace fbsim::control

@@ -26,6 +26,17 @@ void JointLockstep::measure(JointMeasurement& out) const {
 void JointLockstep::advanceInto(const Eigen::VectorXd& tau_command, const Eigen::VectorXd& disturbance,
                                 LockstepStep& step) {
   const Eigen::Index n = effort_limit_.size();
+  saturateInto(tau_command, step);
+  if (disturbance.size() == 0) {
+    step.disturbance.setZero(n);
+  } else {
+    step.disturbance = disturbance;
+  }
+  applyInPlace(step);
+}
+
+void JointLockstep::saturateInto(const Eigen::VectorXd& tau_command, LockstepStep& step) const {
+  const Eigen::Index n = effort_limit_.size();
   if (tau_command.size() != n)
     throw std::invalid_argument("JointLockstep: command has " + std::to_string(tau_command.size()) +
                                 " entries, expected " + std::to_string(n));
@@ -33,12 +44,6 @@ void JointLockstep::advanceInto(const Eigen::VectorXd& tau_command, const Eigen:
   step.tau_command = tau_command;
   step.tau_actuator = tau_command.cwiseMax(-effort_limit_).cwiseMin(effort_limit_);
   step.saturated_count = static_cast<int>((step.tau_actuator.array() != tau_command.array()).count());
-  if (disturbance.size() == 0) {
-    step.disturbance.setZero(n);
-  } else {
-    step.disturbance = disturbance;
-  }
-  applyInPlace(step);
 }
 
 void JointLockstep::applyInPlace(const LockstepStep& step) {

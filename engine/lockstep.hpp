@@ -64,7 +64,21 @@ class JointLockstep {
     return advanceWithFunction(tau_command, std::function<Eigen::VectorXd(const Eigen::VectorXd&)>(std::forward<F>(disturbance)));
   }
 
+  /// As advance(tau_command, disturbance) with a disturbance of the saturated effort, into
+  /// a reused record: `disturbance(tau_actuator, out)` writes the disturbance into `out`
+  /// (sized to the joints). The same numbers, checks and errors; no allocation on the step
+  /// path once step's vectors have the joint count.
+  template <class F>
+  void advanceWithFunctionInto(const Eigen::VectorXd& tau_command, F&& disturbance, LockstepStep& step) {
+    saturateInto(tau_command, step);
+    step.disturbance.resize(tau_command.size());
+    disturbance(std::as_const(step.tau_actuator), step.disturbance);
+    applyInPlace(step);
+  }
+
  private:
+  // step.t, step.tau_command, step.tau_actuator and step.saturated_count for tau_command.
+  void saturateInto(const Eigen::VectorXd& tau_command, LockstepStep& step) const;
   LockstepStep advanceWithFunction(const Eigen::VectorXd& tau_command,
                                    const std::function<Eigen::VectorXd(const Eigen::VectorXd& tau_actuator)>& disturbance);
   LockstepStep apply(LockstepStep step);

@@ -163,6 +163,40 @@ TEST_F(LockstepTest, DisturbanceFromActuatorEffortSeesTheSaturatedValue) {
   expectRateFromEffort(body_, Eigen::Vector2d(-1.5, 0.25), world_.config().dt);
 }
 
+TEST_F(LockstepTest, DisturbanceFunctionIntoAReusedRecordIsTheSameStep) {
+  // advanceWithFunctionInto (the arm3 loop's, no allocation) against advance() with the
+  // same callable on a second, identical world: the same record and the same motion.
+  World world2(noGravity());
+  MultiBody body2 = buildMultiBody(model_, world2);
+  JointLockstep a(world_, body_, limit_), b(world2, body2, limit_);
+  LockstepStep reused;
+  Eigen::VectorXd seen;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd tau = Eigen::Vector2d(-8.0 + k, 0.5 - 0.1 * k);
+    const LockstepStep expected =
+        a.advance(tau, [](const Eigen::VectorXd& tau_actuator) { return Eigen::VectorXd(-0.5 * tau_actuator); });
+    b.advanceWithFunctionInto(
+        tau,
+        [&](const Eigen::VectorXd& tau_actuator, Eigen::VectorXd& w) {
+          seen = tau_actuator;
+          w = -0.5 * tau_actuator;
+        },
+        reused);
+    EXPECT_EQ(seen, expected.tau_actuator) << k;
+    EXPECT_EQ(reused.t, expected.t) << k;
+    EXPECT_EQ(reused.tau_command, expected.tau_command) << k;
+    EXPECT_EQ(reused.tau_actuator, expected.tau_actuator) << k;
+    EXPECT_EQ(reused.disturbance, expected.disturbance) << k;
+    EXPECT_EQ(reused.saturated_count, expected.saturated_count) << k;
+    EXPECT_EQ(body2.q(), body_.q()) << k;
+    EXPECT_EQ(body2.qdot(), body_.qdot()) << k;
+  }
+  EXPECT_THROW(b.advanceWithFunctionInto(
+                   Eigen::VectorXd(Eigen::Vector2d(std::nan(""), 0.0)),
+                   [](const Eigen::VectorXd&, Eigen::VectorXd& w) { w.setZero(); }, reused),
+               SimulationError);
+}
+
 TEST_F(LockstepTest, StepTimesFollowTheWorldClock) {
   JointLockstep loop(world_, body_, limit_);
   const double dt = world_.config().dt;

@@ -120,6 +120,19 @@ TEST(NnacBlocks, AdaptiveLawRightHandSides) {
   expected << 2.4, -3.0, 6.0, 1.5, -2.7, 3.0;
   EXPECT_LT((computeThetaHatRate(3.0, 0.2, Th, Eigen::Vector2d(1.0, 0.5), e2) - expected).norm(), 1e-14);
   EXPECT_THROW(computeThetaHatRate(3.0, 0.2, Th, Eigen::Vector3d::Ones(), e2), std::invalid_argument);
+  {
+    // The form into a reused matrix (the controller's step) is the literal expression bit
+    // for bit, at a network's size and with rounding in every term.
+    const Eigen::MatrixXd Th_big = Eigen::MatrixXd::Random(40, 3);
+    const Eigen::VectorXd Phi = Eigen::VectorXd::Random(40).cwiseAbs();
+    const Eigen::Vector3d e2_r = Eigen::Vector3d::Random();
+    const double Gamma = 7.3, lambda = 0.013;
+    const Eigen::MatrixXd literal = Gamma * Phi * e2_r.transpose() - Gamma * lambda * Th_big;
+    Eigen::MatrixXd into = Eigen::MatrixXd::Constant(40, 3, 99.0);
+    computeThetaHatRate(Gamma, lambda, Th_big, Phi, e2_r, into);
+    EXPECT_EQ(into, literal);
+    EXPECT_EQ(computeThetaHatRate(Gamma, lambda, Th_big, Phi, e2_r), literal);
+  }
   // (27c): Gamma = 2, lambda = 0.1, varthetahat = 1.5, u_c = (1, 1, 1):
   // e2^T g u_c = 2 - 1 + 1 = 2 -> -2*2 - 2*0.1*1.5 = -4.3.
   EXPECT_NEAR(computeVarthetaHatRate(2.0, 0.1, 1.5, e2, g, Eigen::Vector3d::Ones()), -4.3, 1e-15);

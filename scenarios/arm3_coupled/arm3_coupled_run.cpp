@@ -80,14 +80,19 @@ struct Arm3Run {
   long& saturated_steps;
   // Sample k's measurement and reference.
   Eigen::Vector3d q = Eigen::Vector3d::Zero(), qd = Eigen::Vector3d::Zero(), y_r = Eigen::Vector3d::Zero();
-  control::PrefilterOutput ref;
-  control::NnacInput in;
+  control::PrefilterOutput ref{};
+  control::NnacInput in{};
 
   double time(std::int64_t k) const { return static_cast<double>(k) * dt; }  // = world time, no round-off
+  // The lockstep's records and the command, reused every step (no allocation on the step path).
+  engine::JointMeasurement measured{0.0, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)};
+  engine::LockstepStep applied{0.0, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3), 0};
+  Eigen::VectorXd tau_cmd = Eigen::VectorXd::Zero(3);
+
   bool measure(std::int64_t, double) {
-    const engine::JointMeasurement meas = lockstep.measure();
-    q = meas.q;
-    qd = meas.qdot;
+    lockstep.measure(measured);
+    q = measured.q;
+    qd = measured.qdot;
     return true;
   }
   void appendVisuals(std::vector<engine::PlacedGeometry>& scene) const { body.appendPlacedVisuals(scene); }
@@ -135,9 +140,9 @@ struct Arm3Run {
     // The uncertainty the plant adds this step (chi from the torque actually applied).
     const Eigen::Vector3d d = control::computeDisturbance(dist, t);
     Eigen::Vector3d chi = Eigen::Vector3d::Zero();
-    auto additive = [&](const Eigen::VectorXd& tau_actuator) -> Eigen::VectorXd {
+    auto additive = [&](const Eigen::VectorXd& tau_actuator, Eigen::VectorXd& w) {
       if (config.uncertainty.apply_chi) chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, tau_actuator);
-      return d + chi;
+      w = d + chi;
     };
     if (!apply && config.uncertainty.apply_chi) {
       chi = control::computeCouplingUncertainty(unc, t, eta, q, qd, out.u);  // recorded, not applied
@@ -145,9 +150,10 @@ struct Arm3Run {
 
     const auto row = static_cast<Eigen::Index>(k);
     if (apply) {
-      const engine::LockstepStep step = lockstep.advance(out.u, additive);
-      if (step.saturated_count > 0) ++saturated_steps;
-      result.tau.row(row) = step.tau_actuator.transpose();
+      tau_cmd = out.u;
+      lockstep.advanceWithFunctionInto(tau_cmd, additive, applied);
+      if (applied.saturated_count > 0) ++saturated_steps;
+      result.tau.row(row) = applied.tau_actuator.transpose();
     } else {
       result.tau.row(row) = out.u.transpose();
     }
@@ -414,8 +420,7 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
 
   Progress progress("arm3_coupled " + name, config.simulation.t_end);
   Arm3Run run{config, name, dt, n_steps, lockstep, body, unc, dist, eta, pf, pf_state, controller,
-              csv ? &*csv : nullptr, result, e2_all, chi_all, d_all, eta_max, tau_max_abs, saturated_steps,
-              {}, {}, {}, {}, {}};
+              csv ? &*csv : nullptr, result, e2_all, chi_all, d_all, eta_max, tau_max_abs, saturated_steps};
   const auto loop_start = std::chrono::steady_clock::now();
   (void)runLockstep(controller, run, {n_steps, dt, recorder, show_progress ? &progress : nullptr});
   result.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
