@@ -99,7 +99,7 @@ case "$case_name" in
     journal=.int.fbsim-sweep-journal
     interrupt_sweep() {
       rm -rf int $journal
-      mpi_run 2 "$DATA/slow_arm2_100s.json" --out int > bg.txt 2>&1 &
+      mpi_run 2 "$DATA/slow_arm2_200s.json" --out int > bg.txt 2>&1 &
       background_pid=$!
       for _ in $(seq 1 1000); do
         [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
@@ -109,7 +109,7 @@ case "$case_name" in
         kill -INT -- -$background_pid
       else
         local worker="" p
-        for p in $(pgrep -f "sweep_mpi $DATA/slow_arm2_100s.json"); do
+        for p in $(pgrep -f "sweep_mpi $DATA/slow_arm2_200s.json"); do
           tr '\0' '\n' < /proc/$p/environ 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && worker=$p
         done
         [ -n "$worker" ] || fail "rank 1's process not found"
@@ -125,11 +125,11 @@ case "$case_name" in
       done_before=$(wc -l < $journal/points.jsonl)
       [ "$done_before" -lt 24 ] || fail "the sweep finished before the interruption ($1)"
     }
-    run "$SWEEP" "$DATA/slow_arm2_100s.json" --jobs 2 --out int_ref
+    run "$SWEEP" "$DATA/slow_arm2_200s.json" --jobs 2 --out int_ref
     # SIGINT to mpirun (it sends SIGTERM to the ranks): rank 0 keeps the journal and removes
     # its staging folder, every rank ends; --resume on another number of ranks finishes it.
     interrupt_sweep group
-    run mpi_run 3 "$DATA/slow_arm2_100s.json" --resume --out int
+    run mpi_run 3 "$DATA/slow_arm2_200s.json" --resume --out int
     [ $rc -eq 0 ] || fail "--resume under mpirun -n 3 exited $rc: $out"
     same_tree int_ref int
     grep -q "\"points_resumed\": $done_before" int/timing.json || fail "timing.json: $(cat int/timing.json)"
@@ -137,7 +137,7 @@ case "$case_name" in
     # sweep the same way, every rank ends.
     interrupt_sweep rank1
     grep -q "interrupted by SIGTERM" bg.txt || fail "rank 0 names another signal: $(cat bg.txt)"
-    run mpi_run 2 "$DATA/slow_arm2_100s.json" --resume --out int
+    run mpi_run 2 "$DATA/slow_arm2_200s.json" --resume --out int
     [ $rc -eq 0 ] || fail "--resume after rank 1's interruption exited $rc: $out"
     same_tree int_ref int
     # A bad sweep file under MPI: refused by rank 0 before anything runs, every rank ends.
