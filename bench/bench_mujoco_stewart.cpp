@@ -28,8 +28,10 @@
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
 
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +40,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace {
 
@@ -163,8 +166,14 @@ constexpr BulletVariant kVariants[] = {
 };
 constexpr int kNumVariants = static_cast<int>(sizeof kVariants / sizeof kVariants[0]);
 
+// Leg lengths and rates of one Bullet run, step by step: the open-loop runs below compute
+// the same leg forces from them.
+struct LegHistory {
+  std::vector<StewartVector6> L, Ld;
+};
+
 Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, const StewartVector6& F_hold, int steps,
-                const BulletVariant& variant) {
+                const BulletVariant& variant, LegHistory* history = nullptr) {
   engine::WorldConfig wc;
   wc.dt = kDt;
   wc.max_applied_impulse = 1e9;
@@ -176,6 +185,10 @@ Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, con
   Rates r;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
+    if (history) {
+      history->L.push_back(model.legLengths());
+      history->Ld.push_back(model.legRates());
+    }
     model.addLegForces(legForces(world.time(), model.legLengths(), model.legRates(), L0, F_hold));
     world.step();
     const engine::LoopProjectionReport rep = model.projectLoops(engine::LoopProjection::kPositionsAndVelocities);
@@ -187,6 +200,43 @@ Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, con
   const Eigen::Isometry3d X = model.platform().linkPose(-1);
   r.platform_end = X * g.p_PC;
   return r;
+}
+
+// The floor: what Bullet costs with the loops left open. The same seven multibodies (the
+// six legs and the free platform) with no loop constraint and no projection, stepped under
+// the same leg forces as the closed chain (the force law evaluated on the closed run's leg
+// lengths and rates, so the arithmetic per step is MuJoCo's and the closed runs'; the
+// open legs' own feedback would diverge: kKd dt / m_upper > 2). kStep: World::step
+// (Bullet's whole step: articulated-body pass, its island and solver bookkeeping over no
+// constraints, position integration); kArticulatedPass: Bullet's articulated-body pass
+// alone (btMultiBodyDynamicsWorld::solveExternalForces: forward kinematics, gravity,
+// v* = v + dt M^-1 (f - h); then the forces cleared), positions not integrated.
+enum class OpenLoop { kStep, kArticulatedPass };
+
+double runBulletOpen(const control::StewartGeometry& g, const StewartVector6& L0, const StewartVector6& F_hold,
+                     int steps, const LegHistory& history, OpenLoop mode) {
+  engine::WorldConfig wc;
+  wc.dt = kDt;
+  wc.max_applied_impulse = 1e9;
+  engine::World world(wc);
+  engine::StewartModel model(g, world);
+  // The loops opened: the platform joints' Bullet constraints out of Bullet's world (World
+  // still owns them; removing an absent constraint again at its destruction is a no-op).
+  btMultiBodyDynamicsWorld& bw = world.bullet();
+  while (bw.getNumMultiBodyConstraints() > 0) bw.removeMultiBodyConstraint(bw.getMultiBodyConstraint(0));
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    model.addLegForces(legForces(k * kDt, history.L[uk], history.Ld[uk], L0, F_hold));
+    if (mode == OpenLoop::kStep) {
+      world.step();
+    } else {
+      bw.solveExternalForces(bw.getSolverInfo());
+      bw.clearMultiBodyForces();
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return steps / s;
 }
 
 }  // namespace
@@ -214,8 +264,12 @@ int main(int argc, char** argv) {
     out << stewartMjcf(g, L0);
   }
   try {
+    // The closed chain's leg lengths and rates (the default variant, untimed) for the open-loop runs.
+    LegHistory history;
+    runBullet(g, L0, F_hold, steps, kVariants[1], &history);
     Rates mj_best;
     Rates bt_best[kNumVariants];
+    double open_step_best = 0.0, open_pass_best = 0.0;
     for (int round = 0; round < 3; ++round) {
       const Rates mj = runMujoco(xml.string(), L0, F_hold, steps, false);
       if (mj.steps_per_second > mj_best.steps_per_second) mj_best = mj;
@@ -223,6 +277,8 @@ int main(int argc, char** argv) {
         const Rates bt = runBullet(g, L0, F_hold, steps, kVariants[v]);
         if (bt.steps_per_second > bt_best[v].steps_per_second) bt_best[v] = bt;
       }
+      open_step_best = std::max(open_step_best, runBulletOpen(g, L0, F_hold, steps, history, OpenLoop::kStep));
+      open_pass_best = std::max(open_pass_best, runBulletOpen(g, L0, F_hold, steps, history, OpenLoop::kArticulatedPass));
     }
     const Rates mj_err = runMujoco(xml.string(), L0, F_hold, steps, true);
     std::filesystem::remove(xml);
@@ -236,6 +292,12 @@ int main(int argc, char** argv) {
                   kVariants[v].name, bt.steps_per_second, bt.steps_per_second / mj_best.steps_per_second, bt.loop_error,
                   bt.loop_error_before);
     }
+    std::printf("  %-46s %9.0f steps/s, ratio to MuJoCo %.3f (MuJoCo / this %.3f)\n",
+                "Bullet step, loops open (no constraints/proj.)", open_step_best,
+                open_step_best / mj_best.steps_per_second, mj_best.steps_per_second / open_step_best);
+    std::printf("  %-46s %9.0f steps/s, ratio to MuJoCo %.3f (MuJoCo / this %.3f)\n",
+                "Bullet's articulated-body pass alone, open", open_pass_best,
+                open_pass_best / mj_best.steps_per_second, mj_best.steps_per_second / open_pass_best);
     std::printf("  platform COM at the end: MuJoCo [%.6f %.6f %.6f]\n", mj_best.platform_end.x(), mj_best.platform_end.y(),
                 mj_best.platform_end.z());
     for (int v = 0; v < kNumVariants; ++v) {
