@@ -276,6 +276,23 @@ double LoopClosure::positionError() const {
   return worst;
 }
 
+double LoopClosure::residualError(const Eigen::VectorXd& phi) const {
+  // positionError() from residualInto's phi: the same values, the same norms.
+  double worst = 0.0;
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const auto& c = constraints_[k];
+    if (c.kind == LoopConstraintKind::kPoint) {
+      const Eigen::Vector3d d = phi.segment<3>(row_offset_[k]);
+      worst = std::max(worst, d.norm());
+      continue;
+    }
+    double sq = 0.0;
+    for (int r = row_offset_[k]; r < row_offset_[k + 1]; ++r) sq += phi(r) * phi(r);
+    worst = std::max(worst, std::sqrt(sq));
+  }
+  return worst;
+}
+
 double LoopClosure::velocityError() const {
   bool points_only = true;
   for (const auto& c : constraints_) points_only = points_only && c.kind == LoopConstraintKind::kPoint;
@@ -665,7 +682,9 @@ void LoopClosure::explicitMinvJt() {
   // Per body b with rows R_b and columns C_b: A_b = J(R_b, C_b) M_b^-1 (M_b^-1 applied from
   // the right as M^-1 J^T's transpose), and M^-1 J^T (C_b, R_b) = A_b^T; the rest is zero.
   const auto m = J_.rows();
-  MinvJt_.setZero(n_, m);
+  // Every entry of M^-1 J^T in a body's columns and rows is written below and every other
+  // one is zero: zeroed when sized (Bullet's row algebra, the other writer, zeroes too).
+  if (MinvJt_.rows() != n_ || MinvJt_.cols() != m) MinvJt_.setZero(n_, m);
   const double* J = J_.data();
   double* MJ = MinvJt_.data();
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
@@ -859,12 +878,16 @@ void LoopClosure::factor(const Eigen::MatrixXd& W) {
 
 LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   LoopProjectionReport report;
-  report.position_error_before = positionError();
-  report.position_error_after = report.position_error_before;
   if (mode == LoopProjection::kNone) {
+    report.position_error_before = report.position_error_after = positionError();
     report.velocity_error_before = report.velocity_error_after = velocityError();
     return report;
   }
+  // The residual once: positionError's value from it (Bullet's forward kinematics below
+  // does not move the pivots residualInto reads: the joints' cached transforms and the base).
+  residualInto(phi_);
+  report.position_error_before = residualError(phi_);
+  report.position_error_after = report.position_error_before;
   if (!(report.position_error_before <= options_.max_correctable_error)) {
     std::ostringstream os;
     os << "loop closure: the chain has come apart (pivot distance " << report.position_error_before
@@ -930,8 +953,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // Positions: simplified Gauss-Newton (the chord method). J and M^-1 J^T of the start
   // point are kept: the residual after one Bullet step is ~1e-4 m, so each iteration
   // shrinks it by about that factor relative to the chain's size and two iterations reach
-  // rounding, without refilling the Jacobian in between.
-  residualInto(phi_);
+  // rounding, without refilling the Jacobian in between. (phi_ is the start point's, above.)
   double err = report.position_error_before;
   if (err > options_.position_tolerance) {
     factorW();

@@ -274,6 +274,7 @@ class LoopClosure {
   void jacobianFor(Eigen::MatrixXd& J);  // J of the active rows, per options_.algebra
 
   double worstOf(const Eigen::VectorXd& stacked) const;  // largest per-constraint norm
+  double residualError(const Eigen::VectorXd& phi) const;  // positionError() from residualInto's phi
   Eigen::VectorXd activeOf(const Eigen::VectorXd& stacked) const;
   Eigen::MatrixXd activeOf(const Eigen::MatrixXd& stacked) const;
 
