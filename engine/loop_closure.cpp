@@ -471,6 +471,58 @@ void LoopClosure::applyVelocityStep(const Eigen::VectorXd& dv) {
   }
 }
 
+namespace {
+
+// M^-1 (row-major s x s, into Minv) of a symmetric positive definite M given in C, which
+// is overwritten by the Cholesky factor (M = C C^T, C lower) and then solved column by
+// column; the size a template argument where it is a common one (S > 0) so the loops
+// unroll. @return false when M is not positive definite.
+template <int S>
+bool choleskyInverse(double* C, double* Minv, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  auto Cm = [&](int i, int j) -> double& { return C[i * s + j]; };
+  // (Divisions are slow and serial: the reciprocals of the diagonal, once.)
+  constexpr int kSmall = S > 0 ? S : 64;
+  double inv_small[kSmall], y_small[kSmall];
+  std::vector<double> inv_big, y_big;
+  if (s > kSmall) {
+    inv_big.resize(static_cast<std::size_t>(s));
+    y_big.resize(static_cast<std::size_t>(s));
+  }
+  double* inv = s > kSmall ? inv_big.data() : inv_small;
+  double* yy = s > kSmall ? y_big.data() : y_small;
+  for (int j = 0; j < s; ++j) {
+    double d = Cm(j, j);
+    for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    Cm(j, j) = d;
+    inv[j] = 1.0 / d;
+    for (int i = j + 1; i < s; ++i) {
+      double x = Cm(i, j);
+      for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
+      Cm(i, j) = x * inv[j];
+    }
+  }
+  // Columns of M^-1: C C^T x = e_c.
+  for (int col = 0; col < s; ++col) {
+    for (int i = 0; i < s; ++i) {
+      double x = i == col ? 1.0 : 0.0;
+      for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
+      yy[i] = x * inv[i];
+    }
+    for (int i = s - 1; i >= 0; --i) {
+      double x = yy[i];
+      for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
+      yy[i] = x * inv[i];
+    }
+    for (int i = 0; i < s; ++i) Minv[i * s + col] = yy[i];
+  }
+  return true;
+}
+
+}  // namespace
+
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     const Body& body = bodies_[k];
@@ -520,49 +572,16 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
     }
     for (int i = 0; i < s; ++i)
       for (int j = 0; j < i; ++j) M(i, j) = M(j, i);
-    // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy).
-    std::vector<double>& C = f.Minv;  // C first, then overwritten by M^-1 column by column
-    C = f.M;
-    auto Cm = [&](int i, int j) -> double& { return C[static_cast<std::size_t>(i * s + j)]; };
-    // (Divisions are slow and serial: the reciprocals of the diagonal, once.)
-    double inv_diag[64];
-    std::vector<double> inv_big;
-    if (s > 64) inv_big.resize(static_cast<std::size_t>(s));
-    double* inv = s > 64 ? inv_big.data() : inv_diag;
-    for (int j = 0; j < s; ++j) {
-      double d = Cm(j, j);
-      for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
-      if (!(d > 0.0)) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
-      d = std::sqrt(d);
-      Cm(j, j) = d;
-      inv[j] = 1.0 / d;
-      for (int i = j + 1; i < s; ++i) {
-        double x = Cm(i, j);
-        for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
-        Cm(i, j) = x * inv[j];
-      }
+    // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy; M^-1
+    // written over M, which is not needed afterwards).
+    f.Minv = f.M;  // C first
+    bool positive = false;
+    switch (s) {
+      case 3: positive = choleskyInverse<3>(f.Minv.data(), f.M.data(), s); break;
+      case 6: positive = choleskyInverse<6>(f.Minv.data(), f.M.data(), s); break;
+      default: positive = choleskyInverse<0>(f.Minv.data(), f.M.data(), s); break;
     }
-    // Columns of M^-1: C C^T x = e_c. Written into M's upper-triangle-free scratch: use
-    // f.M as the output once C is complete (M itself is not needed afterwards).
-    std::vector<double>& Minv = f.M;
-    double y[64];
-    const bool small = s <= 64;
-    std::vector<double> big;
-    if (!small) big.resize(static_cast<std::size_t>(s));
-    double* yy = small ? y : big.data();
-    for (int col = 0; col < s; ++col) {
-      for (int i = 0; i < s; ++i) {
-        double x = i == col ? 1.0 : 0.0;
-        for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
-        yy[i] = x * inv[i];
-      }
-      for (int i = s - 1; i >= 0; --i) {
-        double x = yy[i];
-        for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
-        yy[i] = x * inv[i];
-      }
-      for (int i = 0; i < s; ++i) Minv[static_cast<std::size_t>(i * s + col)] = yy[i];
-    }
+    if (!positive) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
     std::swap(f.M, f.Minv);  // f.Minv = M^-1; f.M holds the factor (not used again)
   }
 }
@@ -665,9 +684,8 @@ void bodyW(const double* Jb, const double* Ab, const int* rows, int mb, double* 
   for (int a = 0; a < mb; ++a) {
     const Eigen::Index r1 = rows[a];
     const double* Ja = Jb + a * s;
-    for (int c = 0; c < mb; ++c) {
+    for (int c = a; c < mb; ++c) {  // rows ascending (updateBodyRows): r2 >= r1 from c = a on
       const Eigen::Index r2 = rows[c];
-      if (r2 < r1) continue;
       const double* Ac = Ab + c * s;
       double x = 0.0;
       for (int i = 0; i < s; ++i) x += Ja[i] * Ac[i];
