@@ -756,7 +756,8 @@ void LoopClosure::explicitFactor() {
   // definite exactly when the rows of J are independent, which the pivots d check).
   const auto m = static_cast<int>(W_.rows());
   const double* W = W_.data();  // symmetric: W(i, j) = W[i * m + j] too
-  L_.assign(static_cast<std::size_t>(m * m), 0.0);
+  // Only L's strict lower triangle is read (explicitSolve), and all of it is written below.
+  L_.resize(static_cast<std::size_t>(m * m));
   d_.resize(static_cast<std::size_t>(m));
   t_.resize(static_cast<std::size_t>(m));
   double* L = L_.data();
@@ -774,8 +775,23 @@ void LoopClosure::explicitFactor() {
       throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
     d[j] = dj;
     const double inv_dj = 1.0 / dj;  // one division per pivot (divisions are slow and serial)
-    L[j * m + j] = 1.0;
-    for (int i = j + 1; i < m; ++i) {
+    // Two rows at a time (each entry's products subtracted in the same order, q ascending,
+    // as one row at a time: the same bits), so each t[q] is loaded once for both.
+    int i = j + 1;
+    for (; i + 1 < m; i += 2) {
+      const double* Li0 = L + i * m;
+      const double* Li1 = Li0 + m;
+      double x0 = W[i * m + j];
+      double x1 = W[(i + 1) * m + j];
+      for (int q = 0; q < j; ++q) {
+        const double tq = t[q];
+        x0 -= Li0[q] * tq;
+        x1 -= Li1[q] * tq;
+      }
+      L[i * m + j] = x0 * inv_dj;
+      L[(i + 1) * m + j] = x1 * inv_dj;
+    }
+    for (; i < m; ++i) {
       const double* Li = L + i * m;
       double x = W[i * m + j];
       for (int q = 0; q < j; ++q) x -= Li[q] * t[q];
