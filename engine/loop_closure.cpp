@@ -521,6 +521,18 @@ bool choleskyInverse(double* C, double* Minv, int s_dyn) {
   return true;
 }
 
+// M += m J_v^T J_v + J_w^T I_W J_w (upper triangle of the row-major s x s M) for one link
+// whose point and angular Jacobian columns are jv, jw (Iw: scratch, I_W jw); the size a
+// template argument where it is a common one (S > 0) so the loops unroll.
+template <int S>
+void addLinkMass(double* M, const Eigen::Vector3d* jv, const Eigen::Vector3d* jw, Eigen::Vector3d* Iw, double m,
+                 const Eigen::Matrix3d& I_W, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  for (int j = 0; j < s; ++j) Iw[j] = I_W * jw[j];
+  for (int i = 0; i < s; ++i)
+    for (int j = i; j < s; ++j) M[i * s + j] += m * jv[i].dot(jv[j]) + jw[i].dot(Iw[j]);
+}
+
 }  // namespace
 
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
@@ -561,13 +573,10 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
       pointJacobian(static_cast<int>(k), l, f.c[ul]);
       const Eigen::Matrix3d I_W = f.R[ul] * toEigen(b.getLinkInertia(l)).asDiagonal() * f.R[ul].transpose();
       const double m = b.getLinkMass(l);
-      for (int j = 0; j < s; ++j) f.Iw[static_cast<std::size_t>(j)] = I_W * f.jw[static_cast<std::size_t>(j)];
-      for (int i = 0; i < s; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        for (int j = i; j < s; ++j) {
-          const auto uj = static_cast<std::size_t>(j);
-          M(i, j) += m * f.jv[ui].dot(f.jv[uj]) + f.jw[ui].dot(f.Iw[uj]);
-        }
+      switch (s) {
+        case 3: addLinkMass<3>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
+        case 6: addLinkMass<6>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
+        default: addLinkMass<0>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
       }
     }
     for (int i = 0; i < s; ++i)
