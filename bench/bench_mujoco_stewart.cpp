@@ -16,6 +16,9 @@
 // sequential impulses with the projection's algebra before issue 11 (row by row through
 // Bullet's articulated-body algorithm), the same solver with the explicit algebra, and the
 // "direct" solver (the 18 rows solved by one factorisation) with the explicit algebra.
+// The floor, in the same rounds: the same seven multibodies with the loops left open (no
+// constraint, no projection) under the same leg forces, Bullet's whole step and its
+// articulated-body pass alone (runBulletOpen).
 //
 // The motion: each leg force is a PD on its length towards L0_i + 0.05 sin(2 pi t + i) m
 // plus the static force that holds the platform at home (from the analytic gravity model),
