@@ -276,6 +276,23 @@ double LoopClosure::positionError() const {
   return worst;
 }
 
+double LoopClosure::residualError(const Eigen::VectorXd& phi) const {
+  // positionError() from residualInto's phi: the same values, the same norms.
+  double worst = 0.0;
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const auto& c = constraints_[k];
+    if (c.kind == LoopConstraintKind::kPoint) {
+      const Eigen::Vector3d d = phi.segment<3>(row_offset_[k]);
+      worst = std::max(worst, d.norm());
+      continue;
+    }
+    double sq = 0.0;
+    for (int r = row_offset_[k]; r < row_offset_[k + 1]; ++r) sq += phi(r) * phi(r);
+    worst = std::max(worst, std::sqrt(sq));
+  }
+  return worst;
+}
+
 double LoopClosure::velocityError() const {
   bool points_only = true;
   for (const auto& c : constraints_) points_only = points_only && c.kind == LoopConstraintKind::kPoint;
@@ -454,6 +471,70 @@ void LoopClosure::applyVelocityStep(const Eigen::VectorXd& dv) {
   }
 }
 
+namespace {
+
+// M^-1 (row-major s x s, into Minv) of a symmetric positive definite M given in C, which
+// is overwritten by the Cholesky factor (M = C C^T, C lower) and then solved column by
+// column; the size a template argument where it is a common one (S > 0) so the loops
+// unroll. @return false when M is not positive definite.
+template <int S>
+bool choleskyInverse(double* C, double* Minv, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  auto Cm = [&](int i, int j) -> double& { return C[i * s + j]; };
+  // (Divisions are slow and serial: the reciprocals of the diagonal, once.)
+  constexpr int kSmall = S > 0 ? S : 64;
+  double inv_small[kSmall], y_small[kSmall];
+  std::vector<double> inv_big, y_big;
+  if (s > kSmall) {
+    inv_big.resize(static_cast<std::size_t>(s));
+    y_big.resize(static_cast<std::size_t>(s));
+  }
+  double* inv = s > kSmall ? inv_big.data() : inv_small;
+  double* yy = s > kSmall ? y_big.data() : y_small;
+  for (int j = 0; j < s; ++j) {
+    double d = Cm(j, j);
+    for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    Cm(j, j) = d;
+    inv[j] = 1.0 / d;
+    for (int i = j + 1; i < s; ++i) {
+      double x = Cm(i, j);
+      for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
+      Cm(i, j) = x * inv[j];
+    }
+  }
+  // Columns of M^-1: C C^T x = e_c.
+  for (int col = 0; col < s; ++col) {
+    for (int i = 0; i < s; ++i) {
+      double x = i == col ? 1.0 : 0.0;
+      for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
+      yy[i] = x * inv[i];
+    }
+    for (int i = s - 1; i >= 0; --i) {
+      double x = yy[i];
+      for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
+      yy[i] = x * inv[i];
+    }
+    for (int i = 0; i < s; ++i) Minv[i * s + col] = yy[i];
+  }
+  return true;
+}
+
+// M += m J_v^T J_v + J_w^T I_W J_w (upper triangle of the row-major s x s M) for one link
+// whose point and angular Jacobian columns are jv, jw (Iw: scratch, I_W jw); the size a
+// template argument where it is a common one (S > 0) so the loops unroll.
+template <int S>
+void addLinkMass(double* M, const Eigen::Vector3d* jv, const Eigen::Vector3d* jw, Eigen::Vector3d* Iw, double m,
+                 const Eigen::Matrix3d& I_W, int s_dyn) {
+  const int s = S > 0 ? S : s_dyn;
+  for (int j = 0; j < s; ++j) Iw[j] = I_W * jw[j];
+  for (int i = 0; i < s; ++i)
+    for (int j = i; j < s; ++j) M[i * s + j] += m * jv[i].dot(jv[j]) + jw[i].dot(Iw[j]);
+}
+
+}  // namespace
+
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     const Body& body = bodies_[k];
@@ -492,60 +573,24 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
       pointJacobian(static_cast<int>(k), l, f.c[ul]);
       const Eigen::Matrix3d I_W = f.R[ul] * toEigen(b.getLinkInertia(l)).asDiagonal() * f.R[ul].transpose();
       const double m = b.getLinkMass(l);
-      for (int j = 0; j < s; ++j) f.Iw[static_cast<std::size_t>(j)] = I_W * f.jw[static_cast<std::size_t>(j)];
-      for (int i = 0; i < s; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        for (int j = i; j < s; ++j) {
-          const auto uj = static_cast<std::size_t>(j);
-          M(i, j) += m * f.jv[ui].dot(f.jv[uj]) + f.jw[ui].dot(f.Iw[uj]);
-        }
+      switch (s) {
+        case 3: addLinkMass<3>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
+        case 6: addLinkMass<6>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
+        default: addLinkMass<0>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
       }
     }
     for (int i = 0; i < s; ++i)
       for (int j = 0; j < i; ++j) M(i, j) = M(j, i);
-    // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy).
-    std::vector<double>& C = f.Minv;  // C first, then overwritten by M^-1 column by column
-    C = f.M;
-    auto Cm = [&](int i, int j) -> double& { return C[static_cast<std::size_t>(i * s + j)]; };
-    // (Divisions are slow and serial: the reciprocals of the diagonal, once.)
-    double inv_diag[64];
-    std::vector<double> inv_big;
-    if (s > 64) inv_big.resize(static_cast<std::size_t>(s));
-    double* inv = s > 64 ? inv_big.data() : inv_diag;
-    for (int j = 0; j < s; ++j) {
-      double d = Cm(j, j);
-      for (int q = 0; q < j; ++q) d -= Cm(j, q) * Cm(j, q);
-      if (!(d > 0.0)) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
-      d = std::sqrt(d);
-      Cm(j, j) = d;
-      inv[j] = 1.0 / d;
-      for (int i = j + 1; i < s; ++i) {
-        double x = Cm(i, j);
-        for (int q = 0; q < j; ++q) x -= Cm(i, q) * Cm(j, q);
-        Cm(i, j) = x * inv[j];
-      }
+    // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy; M^-1
+    // written over M, which is not needed afterwards).
+    f.Minv = f.M;  // C first
+    bool positive = false;
+    switch (s) {
+      case 3: positive = choleskyInverse<3>(f.Minv.data(), f.M.data(), s); break;
+      case 6: positive = choleskyInverse<6>(f.Minv.data(), f.M.data(), s); break;
+      default: positive = choleskyInverse<0>(f.Minv.data(), f.M.data(), s); break;
     }
-    // Columns of M^-1: C C^T x = e_c. Written into M's upper-triangle-free scratch: use
-    // f.M as the output once C is complete (M itself is not needed afterwards).
-    std::vector<double>& Minv = f.M;
-    double y[64];
-    const bool small = s <= 64;
-    std::vector<double> big;
-    if (!small) big.resize(static_cast<std::size_t>(s));
-    double* yy = small ? y : big.data();
-    for (int col = 0; col < s; ++col) {
-      for (int i = 0; i < s; ++i) {
-        double x = i == col ? 1.0 : 0.0;
-        for (int q = 0; q < i; ++q) x -= Cm(i, q) * yy[q];
-        yy[i] = x * inv[i];
-      }
-      for (int i = s - 1; i >= 0; --i) {
-        double x = yy[i];
-        for (int q = i + 1; q < s; ++q) x -= Cm(q, i) * yy[q];
-        yy[i] = x * inv[i];
-      }
-      for (int i = 0; i < s; ++i) Minv[static_cast<std::size_t>(i * s + col)] = yy[i];
-    }
+    if (!positive) throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
     std::swap(f.M, f.Minv);  // f.Minv = M^-1; f.M holds the factor (not used again)
   }
 }
@@ -648,9 +693,8 @@ void bodyW(const double* Jb, const double* Ab, const int* rows, int mb, double* 
   for (int a = 0; a < mb; ++a) {
     const Eigen::Index r1 = rows[a];
     const double* Ja = Jb + a * s;
-    for (int c = 0; c < mb; ++c) {
+    for (int c = a; c < mb; ++c) {  // rows ascending (updateBodyRows): r2 >= r1 from c = a on
       const Eigen::Index r2 = rows[c];
-      if (r2 < r1) continue;
       const double* Ac = Ab + c * s;
       double x = 0.0;
       for (int i = 0; i < s; ++i) x += Ja[i] * Ac[i];
@@ -665,7 +709,9 @@ void LoopClosure::explicitMinvJt() {
   // Per body b with rows R_b and columns C_b: A_b = J(R_b, C_b) M_b^-1 (M_b^-1 applied from
   // the right as M^-1 J^T's transpose), and M^-1 J^T (C_b, R_b) = A_b^T; the rest is zero.
   const auto m = J_.rows();
-  MinvJt_.setZero(n_, m);
+  // Every entry of M^-1 J^T in a body's columns and rows is written below and every other
+  // one is zero: zeroed when sized (Bullet's row algebra, the other writer, zeroes too).
+  if (MinvJt_.rows() != n_ || MinvJt_.cols() != m) MinvJt_.setZero(n_, m);
   const double* J = J_.data();
   double* MJ = MinvJt_.data();
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
@@ -719,7 +765,8 @@ void LoopClosure::explicitFactor() {
   // definite exactly when the rows of J are independent, which the pivots d check).
   const auto m = static_cast<int>(W_.rows());
   const double* W = W_.data();  // symmetric: W(i, j) = W[i * m + j] too
-  L_.assign(static_cast<std::size_t>(m * m), 0.0);
+  // Only L's strict lower triangle is read (explicitSolve), and all of it is written below.
+  L_.resize(static_cast<std::size_t>(m * m));
   d_.resize(static_cast<std::size_t>(m));
   t_.resize(static_cast<std::size_t>(m));
   double* L = L_.data();
@@ -737,8 +784,23 @@ void LoopClosure::explicitFactor() {
       throw LoopClosureError("loop closure: the constraint Jacobian is rank deficient (redundant or degenerate loops)");
     d[j] = dj;
     const double inv_dj = 1.0 / dj;  // one division per pivot (divisions are slow and serial)
-    L[j * m + j] = 1.0;
-    for (int i = j + 1; i < m; ++i) {
+    // Two rows at a time (each entry's products subtracted in the same order, q ascending,
+    // as one row at a time: the same bits), so each t[q] is loaded once for both.
+    int i = j + 1;
+    for (; i + 1 < m; i += 2) {
+      const double* Li0 = L + i * m;
+      const double* Li1 = Li0 + m;
+      double x0 = W[i * m + j];
+      double x1 = W[(i + 1) * m + j];
+      for (int q = 0; q < j; ++q) {
+        const double tq = t[q];
+        x0 -= Li0[q] * tq;
+        x1 -= Li1[q] * tq;
+      }
+      L[i * m + j] = x0 * inv_dj;
+      L[(i + 1) * m + j] = x1 * inv_dj;
+    }
+    for (; i < m; ++i) {
       const double* Li = L + i * m;
       double x = W[i * m + j];
       for (int q = 0; q < j; ++q) x -= Li[q] * t[q];
@@ -859,12 +921,16 @@ void LoopClosure::factor(const Eigen::MatrixXd& W) {
 
 LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   LoopProjectionReport report;
-  report.position_error_before = positionError();
-  report.position_error_after = report.position_error_before;
   if (mode == LoopProjection::kNone) {
+    report.position_error_before = report.position_error_after = positionError();
     report.velocity_error_before = report.velocity_error_after = velocityError();
     return report;
   }
+  // The residual once: positionError's value from it (Bullet's forward kinematics below
+  // does not move the pivots residualInto reads: the joints' cached transforms and the base).
+  residualInto(phi_);
+  report.position_error_before = residualError(phi_);
+  report.position_error_after = report.position_error_before;
   if (!(report.position_error_before <= options_.max_correctable_error)) {
     std::ostringstream os;
     os << "loop closure: the chain has come apart (pivot distance " << report.position_error_before
@@ -930,8 +996,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // Positions: simplified Gauss-Newton (the chord method). J and M^-1 J^T of the start
   // point are kept: the residual after one Bullet step is ~1e-4 m, so each iteration
   // shrinks it by about that factor relative to the chain's size and two iterations reach
-  // rounding, without refilling the Jacobian in between.
-  residualInto(phi_);
+  // rounding, without refilling the Jacobian in between. (phi_ is the start point's, above.)
   double err = report.position_error_before;
   if (err > options_.position_tolerance) {
     factorW();
