@@ -188,22 +188,26 @@ void from_json(const nlohmann::json& j, RenderStyle& style) {
 }
 
 // ------------------------------------------------------------------ renderer
-// A mesh uploaded once into GL buffer objects: its (position, normal) pairs made unique,
-// interleaved, and its triangles as indices into them, in the mesh's own order. The
+// A mesh uploaded once into a GL buffer object: its (position, normal) pairs made unique,
+// interleaved, and its triangles as indices into them, in the mesh's own order (kept on
+// the CPU: the triangles that can reach a pixel are chosen per frame, selectPrimitives). The
 // vertex stage then runs once per distinct vertex instead of three times per triangle,
 // and nothing is copied from client memory per frame; the triangles, their order and
 // each vertex's numbers are the mesh's, so the rasterised image is the same.
 struct GpuMesh {
   GLuint vertices = 0;  // 6 floats per vertex: position, normal
-  GLuint indices = 0;   // 3 GLuint per triangle
-  GLsizei index_count = 0;
+  // The same numbers on the CPU, for the per-frame test of which triangles can reach a
+  // pixel (selectPrimitives): 3 position floats per vertex, 3 indices per triangle.
+  std::vector<float> positions;
+  std::vector<GLuint> indices;
 };
 
 // The ground checker as one vertex buffer (position and colour per corner, 4 corners a
 // cell, drawn as GL_QUADS in the order immediate mode drew them).
 struct GpuGround {
-  GLuint vertices = 0;  // 3 position floats, 4 colour floats per corner
-  GLsizei vertex_count = 0;
+  GLuint vertices = 0;           // 3 position floats, 4 colour floats per corner
+  std::vector<float> positions;  // the positions on the CPU, for selectPrimitives
+  std::vector<GLuint> indices;   // 0, 1, 2, ...: 4 corners a quad
 };
 
 struct Renderer::Impl {
@@ -214,6 +218,9 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const TriangleMesh>> gpu_owned;
   GpuGround ground;
   bool ground_built = false;
+  GLuint frame_indices = 0;              // element buffer of the frame's selected triangles
+  std::vector<GLuint> frame_index_data;  // its contents, rebuilt each frame
+  std::vector<std::array<int, 4>> spans;  // scratch of selectPrimitives
   std::vector<std::uint8_t> rgba;  // OSMesa colour buffer, 4 bytes per pixel
   int buffer_width = 0;
   int buffer_height = 0;
@@ -305,20 +312,91 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
   glBindBuffer(GL_ARRAY_BUFFER, gpu.vertices);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)), interleaved.data(),
                GL_STATIC_DRAW);
-  glGenBuffers(1, &gpu.indices);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.indices);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(GLuint)), indices.data(),
-               GL_STATIC_DRAW);
-  gpu.index_count = static_cast<GLsizei>(indices.size());
+  gpu.positions.reserve(interleaved.size() / 2);
+  for (std::size_t v = 0; v < interleaved.size(); v += 6) {
+    gpu.positions.insert(gpu.positions.end(), interleaved.begin() + static_cast<std::ptrdiff_t>(v),
+                         interleaved.begin() + static_cast<std::ptrdiff_t>(v + 3));
+  }
+  gpu.indices = std::move(indices);
   return gpu;
 }
 
-void drawMesh(const GpuMesh& mesh) {
+// Appends to `out` the triangles of `mesh` (in their order) that can cover the centre of
+// a pixel of the width x height viewport, the others being left out: with one sample per
+// pixel, at its centre, a triangle that covers no pixel centre produces no fragment, so
+// leaving it out changes no pixel and no depth. Most triangles of a small sphere (2.2 k
+// triangles over a hundred pixels) cover none. The test is conservative: a triangle is
+// dropped only if all three vertices lie beyond the near plane (w >= z_near: no clipping
+// but by the far plane, whose clipped polygon lies inside the projected triangle) and its
+// window-space bounding box, widened per vertex by a margin, contains no pixel centre of
+// the viewport. The margin covers the rasteriser's snapping to 1/256 pixel (1/64) and the
+// difference between this double-precision transform and the GL's float one: a bound
+// 2e-6 (|x| + |x/w| |w|) / w on the error of x/w, |x| and |w| being the rows of
+// |P| |V M| applied to |p| (float rounding of the products and the sums, ~1e-7 relative,
+// with a factor 10 to spare; the absolute products cover the cancellation of the float
+// product P V M).
+// K = 3 (triangles) or 4 (the ground's planar quads, whose two triangles cover the
+// convex hull of their four corners).
+template <int K>
+void selectPrimitives(const std::vector<float>& positions, const std::vector<GLuint>& indices,
+                      const Eigen::Matrix4d& projection, const Eigen::Matrix4d& view_model, double z_near, int width,
+                      int height, std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
+  constexpr double kSnap = 1.0 / 64.0;  // [pixel]
+  constexpr double kRelative = 2e-6;
+  const std::size_t n = positions.size() / 3;
+  spans.resize(n);
+  const Eigen::Matrix4d M = projection * view_model;
+  const Eigen::Matrix4d abs_M = projection.cwiseAbs() * view_model.cwiseAbs();
+  const double half_w = 0.5 * width, half_h = 0.5 * height;
+  // Per vertex and axis, with f = window coordinate - 0.5 (pixel centre k + 0.5 is at
+  // f = k) and margin m: L = floor(f - m), H = floor(f + m), clamped to [-1, size - 1].
+  // A triangle's widened box [lo, hi] holds a centre k of the viewport iff some integer k
+  // in [0, size - 1] has lo < k <= hi (a centre exactly at the widened edge is still m
+  // outside the triangle), i.e. iff max H > min L over its vertices (floor and the clamp
+  // are monotonic). A vertex before the near plane gets L = -2, H = size: kept.
+  auto span = [](double f, double m, int size, int& lo, int& hi) {
+    lo = static_cast<int>(std::clamp(std::floor(f - m), -1.0, size - 1.0));
+    hi = static_cast<int>(std::clamp(std::floor(f + m), -1.0, size - 1.0));
+  };
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector4d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2], 1.0);
+    const Eigen::Vector4d c = M * p;
+    const Eigen::Vector4d a = abs_M * p.cwiseAbs();
+    std::array<int, 4>& sv = spans[v];
+    if (!(c.w() >= z_near) || !std::isfinite(c.x()) || !std::isfinite(c.y()) || !std::isfinite(c.w())) {
+      sv = {-2, width, -2, height};
+      continue;
+    }
+    const double x = c.x() / c.w(), y = c.y() / c.w();
+    span((x + 1.0) * half_w - 0.5, kSnap + kRelative * (a.x() + std::abs(x) * a.w()) / c.w() * half_w, width,
+         sv[0], sv[1]);
+    span((y + 1.0) * half_h - 0.5, kSnap + kRelative * (a.y() + std::abs(y) * a.w()) / c.w() * half_h, height,
+         sv[2], sv[3]);
+  }
+  const std::size_t begin = out.size();
+  out.resize(begin + indices.size());
+  GLuint* dst = out.data() + begin;
+  const GLuint* idx = indices.data();
+  for (std::size_t t = 0; t + K <= indices.size(); t += K) {
+    std::array<int, 4> box = spans[idx[t]];  // min L x, max H x, min L y, max H y
+    for (int k = 1; k < K; ++k) {
+      const std::array<int, 4>& sv = spans[idx[t + static_cast<std::size_t>(k)]];
+      box = {std::min(box[0], sv[0]), std::max(box[1], sv[1]), std::min(box[2], sv[2]), std::max(box[3], sv[3])};
+    }
+    if (box[1] > box[0] && box[3] > box[2]) {
+      for (int k = 0; k < K; ++k) *dst++ = idx[t + static_cast<std::size_t>(k)];
+    }
+  }
+  out.resize(static_cast<std::size_t>(dst - out.data()));
+}
+
+// Draws `count` indices from `first` of the frame's element buffer (bound) with the vertices of `mesh`.
+void drawMesh(const GpuMesh& mesh, std::size_t first, std::size_t count) {
   glBindBuffer(GL_ARRAY_BUFFER, mesh.vertices);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh.indices);
   glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), nullptr);
   glNormalPointer(GL_FLOAT, 6 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(first * sizeof(GLuint)));  // NOLINT: GL offset
 }
 
 void setupLights(bool lighting) {
@@ -379,11 +457,16 @@ GpuGround uploadGround(const RenderStyle& style) {
   glGenBuffers(1, &ground.vertices);
   glBindBuffer(GL_ARRAY_BUFFER, ground.vertices);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-  ground.vertex_count = static_cast<GLsizei>(data.size() / 7);
+  for (std::size_t v = 0; v < data.size(); v += 7) {
+    ground.positions.insert(ground.positions.end(), data.begin() + static_cast<std::ptrdiff_t>(v),
+                            data.begin() + static_cast<std::ptrdiff_t>(v + 3));
+    ground.indices.push_back(static_cast<GLuint>(v / 7));
+  }
   return ground;
 }
 
-void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
+// Draws `count` quads' indices from `first` of the frame's element buffer (bound).
+void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view, std::size_t first, std::size_t count) {
   loadMatrix(view);
   // Pushed back in depth so that a face lying on the ground (a base plate) wins.
   glEnable(GL_POLYGON_OFFSET_FILL);
@@ -394,7 +477,8 @@ void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
   glEnableClientState(GL_COLOR_ARRAY);
   glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
   glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawArrays(GL_QUADS, 0, ground.vertex_count);
+  glDrawElements(GL_QUADS, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(first * sizeof(GLuint)));  // NOLINT: GL offset
   glDisableClientState(GL_COLOR_ARRAY);
   glDisableClientState(GL_VERTEX_ARRAY);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -520,6 +604,9 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     Eigen::Matrix4d model;  // geometry frame (scaled unit mesh) in W
     Rgba rgba;
     std::shared_ptr<const TriangleMesh> keep_alive;
+    const GpuMesh* gpu = nullptr;
+    std::size_t first = 0;  // its selected triangles in the frame's element buffer
+    std::size_t count = 0;
   };
   std::vector<Item> items;
   items.reserve(scene.size());
@@ -564,7 +651,8 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   glEnable(GL_NORMALIZE);  // non-uniform scales (cylinders, meshes) need renormalised normals
 
   glMatrixMode(GL_PROJECTION);
-  loadMatrix(computeProjection(camera));
+  const Eigen::Matrix4d projection = computeProjection(camera);
+  loadMatrix(projection);
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
   setupLights(style_.lighting);
@@ -577,14 +665,30 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     return impl_->gpu_meshes.emplace(item.draw.mesh, uploadMesh(*item.draw.mesh)).first->second;
   };
 
+  // The ground's quads and every item's triangles that can reach a pixel, in one element buffer.
   const Eigen::Matrix4d view = computeX_CW(camera).matrix();
+  impl_->frame_index_data.clear();
   if (style_.ground) {
     if (!impl_->ground_built) {
       impl_->ground = uploadGround(style_);
       impl_->ground_built = true;
     }
-    drawGround(impl_->ground, view);
+    selectPrimitives<4>(impl_->ground.positions, impl_->ground.indices, projection, view, camera.z_near, width,
+                        height, impl_->spans, impl_->frame_index_data);
   }
+  const std::size_t ground_count = impl_->frame_index_data.size();
+  for (Item& item : items) {
+    item.gpu = &gpuMesh(item);
+    item.first = impl_->frame_index_data.size();
+    selectPrimitives<3>(item.gpu->positions, item.gpu->indices, projection, view * item.model, camera.z_near, width,
+                        height, impl_->spans, impl_->frame_index_data);
+    item.count = impl_->frame_index_data.size() - item.first;
+  }
+  if (impl_->frame_indices == 0) glGenBuffers(1, &impl_->frame_indices);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->frame_indices);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl_->frame_index_data.size() * sizeof(GLuint)),
+               impl_->frame_index_data.data(), GL_STREAM_DRAW);
+  if (ground_count > 0) drawGround(impl_->ground, view, 0, ground_count);
 
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
@@ -594,9 +698,10 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
       transparent.push_back(&item);
       continue;
     }
+    if (item.count == 0) continue;
     loadMatrix(view * item.model);
     glColor4d(item.rgba[0], item.rgba[1], item.rgba[2], 1.0);
-    drawMesh(gpuMesh(item));
+    drawMesh(*item.gpu, item.first, item.count);
   }
   if (!transparent.empty()) {
     // Farthest first (by the distance of the item's origin from the eye), without
@@ -613,10 +718,11 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
     for (const Item* item : transparent) {
+      if (item->count == 0) continue;
       loadMatrix(view * item->model);
       glFrontFace(item->model.topLeftCorner<3, 3>().determinant() < 0.0 ? GL_CW : GL_CCW);
       glColor4d(item->rgba[0], item->rgba[1], item->rgba[2], item->rgba[3]);
-      drawMesh(gpuMesh(*item));
+      drawMesh(*item->gpu, item->first, item->count);
     }
     glFrontFace(GL_CCW);
     glDisable(GL_CULL_FACE);
