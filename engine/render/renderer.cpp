@@ -200,6 +200,7 @@ struct GpuMesh {
   // pixel (selectPrimitives): 3 position floats per vertex, 3 indices per triangle.
   std::vector<float> positions;
   std::vector<GLuint> indices;
+  Eigen::Vector3d abs_max = Eigen::Vector3d::Zero();  // largest |coordinate| per axis
 };
 
 // The ground checker as one vertex buffer (position and colour per corner, 4 corners a
@@ -208,7 +209,20 @@ struct GpuGround {
   GLuint vertices = 0;           // 3 position floats, 4 colour floats per corner
   std::vector<float> positions;  // the positions on the CPU, for selectPrimitives
   std::vector<GLuint> indices;   // 0, 1, 2, ...: 4 corners a quad
+  Eigen::Vector3d abs_max = Eigen::Vector3d::Zero();  // largest |coordinate| per axis
 };
+
+namespace {
+Eigen::Vector3d largestAbsCoordinates(const std::vector<float>& positions) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i + 2 < positions.size(); i += 3) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      m[static_cast<Eigen::Index>(k)] = std::max(m[static_cast<Eigen::Index>(k)], std::abs(double{positions[i + k]}));
+    }
+  }
+  return m;
+}
+}  // namespace
 
 struct Renderer::Impl {
   OSMesaContext context = nullptr;
@@ -318,6 +332,7 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
                          interleaved.begin() + static_cast<std::ptrdiff_t>(v + 3));
   }
   gpu.indices = std::move(indices);
+  gpu.abs_max = largestAbsCoordinates(gpu.positions);
   return gpu;
 }
 
@@ -332,21 +347,24 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
 // the viewport. The margin covers the rasteriser's snapping to 1/256 pixel (1/64) and the
 // difference between this double-precision transform and the GL's float one: a bound
 // 2e-6 (|x| + |x/w| |w|) / w on the error of x/w, |x| and |w| being the rows of
-// |P| |V M| applied to |p| (float rounding of the products and the sums, ~1e-7 relative,
-// with a factor 10 to spare; the absolute products cover the cancellation of the float
-// product P V M).
+// |P| |V M| applied to the mesh's largest |coordinate| (float rounding of the products
+// and the sums, ~1e-7 relative, with a factor 10 to spare; the absolute products cover
+// the cancellation of the float product P V M).
 // K = 3 (triangles) or 4 (the ground's planar quads, whose two triangles cover the
 // convex hull of their four corners).
 template <int K>
 void selectPrimitives(const std::vector<float>& positions, const std::vector<GLuint>& indices,
-                      const Eigen::Matrix4d& projection, const Eigen::Matrix4d& view_model, double z_near, int width,
-                      int height, std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
+                      const Eigen::Vector3d& abs_max, const Eigen::Matrix4d& projection,
+                      const Eigen::Matrix4d& view_model, double z_near, int width, int height,
+                      std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
   constexpr double kSnap = 1.0 / 64.0;  // [pixel]
   constexpr double kRelative = 2e-6;
   const std::size_t n = positions.size() / 3;
   spans.resize(n);
   const Eigen::Matrix4d M = projection * view_model;
-  const Eigen::Matrix4d abs_M = projection.cwiseAbs() * view_model.cwiseAbs();
+  // The rows |x|, |w| of |P| |V M| |p|, bounded over the mesh by its largest |coordinate|.
+  const Eigen::Vector4d bound =
+      (projection.cwiseAbs() * view_model.cwiseAbs()) * Eigen::Vector4d(abs_max.x(), abs_max.y(), abs_max.z(), 1.0);
   const double half_w = 0.5 * width, half_h = 0.5 * height;
   // Per vertex and axis, with f = window coordinate - 0.5 (pixel centre k + 0.5 is at
   // f = k) and margin m: L = floor(f - m), H = floor(f + m), clamped to [-1, size - 1].
@@ -354,24 +372,33 @@ void selectPrimitives(const std::vector<float>& positions, const std::vector<GLu
   // in [0, size - 1] has lo < k <= hi (a centre exactly at the widened edge is still m
   // outside the triangle), i.e. iff max H > min L over its vertices (floor and the clamp
   // are monotonic). A vertex before the near plane gets L = -2, H = size: kept.
-  auto span = [](double f, double m, int size, int& lo, int& hi) {
-    lo = static_cast<int>(std::clamp(std::floor(f - m), -1.0, size - 1.0));
-    hi = static_cast<int>(std::clamp(std::floor(f + m), -1.0, size - 1.0));
+  // floor of v clamped to [-1, size - 1], without a libm call: clamping first to
+  // [-1, size] keeps the truncation in range, and truncation is floor for v >= 0.
+  auto clampedFloor = [](double v, int size) {
+    const double c = std::clamp(v, -1.0, static_cast<double>(size));
+    const int t = static_cast<int>(c);
+    return std::min(t - (c < static_cast<double>(t) ? 1 : 0), size - 1);
+  };
+  auto span = [&clampedFloor](double f, double m, int size, int& lo, int& hi) {
+    lo = clampedFloor(f - m, size);
+    hi = clampedFloor(f + m, size);
   };
   for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector4d p(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2], 1.0);
-    const Eigen::Vector4d c = M * p;
-    const Eigen::Vector4d a = abs_M * p.cwiseAbs();
+    const double px = positions[3 * v], py = positions[3 * v + 1], pz = positions[3 * v + 2];
+    const double cx = M(0, 0) * px + M(0, 1) * py + M(0, 2) * pz + M(0, 3);
+    const double cy = M(1, 0) * px + M(1, 1) * py + M(1, 2) * pz + M(1, 3);
+    const double cw = M(3, 0) * px + M(3, 1) * py + M(3, 2) * pz + M(3, 3);
     std::array<int, 4>& sv = spans[v];
-    if (!(c.w() >= z_near) || !std::isfinite(c.x()) || !std::isfinite(c.y()) || !std::isfinite(c.w())) {
+    if (!(cw >= z_near) || !std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(cw)) {
       sv = {-2, width, -2, height};
       continue;
     }
-    const double x = c.x() / c.w(), y = c.y() / c.w();
-    span((x + 1.0) * half_w - 0.5, kSnap + kRelative * (a.x() + std::abs(x) * a.w()) / c.w() * half_w, width,
-         sv[0], sv[1]);
-    span((y + 1.0) * half_h - 0.5, kSnap + kRelative * (a.y() + std::abs(y) * a.w()) / c.w() * half_h, height,
-         sv[2], sv[3]);
+    const double inv_w = 1.0 / cw;
+    const double x = cx * inv_w, y = cy * inv_w;
+    span((x + 1.0) * half_w - 0.5, kSnap + kRelative * (bound.x() + std::abs(x) * bound.w()) * inv_w * half_w,
+         width, sv[0], sv[1]);
+    span((y + 1.0) * half_h - 0.5, kSnap + kRelative * (bound.y() + std::abs(y) * bound.w()) * inv_w * half_h,
+         height, sv[2], sv[3]);
   }
   const std::size_t begin = out.size();
   out.resize(begin + indices.size());
@@ -462,6 +489,7 @@ GpuGround uploadGround(const RenderStyle& style) {
                             data.begin() + static_cast<std::ptrdiff_t>(v + 3));
     ground.indices.push_back(static_cast<GLuint>(v / 7));
   }
+  ground.abs_max = largestAbsCoordinates(ground.positions);
   return ground;
 }
 
@@ -508,15 +536,12 @@ void downsampleBlocks(const std::vector<std::uint8_t>& rgba, Image& out) {
 
 void downsample(const std::vector<std::uint8_t>& rgba, int s, Image& out) {
   switch (s) {
-    case 1: {  // RGBA to RGB
+    case 1: {  // RGBA to RGB: 4 bytes copied per pixel, the 4th overwritten by the next pixel
       const std::size_t pixels = static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height);
       const std::uint8_t* src = rgba.data();
       std::uint8_t* dst = out.rgb.data();
-      for (std::size_t i = 0; i < pixels; ++i, src += 4, dst += 3) {
-        dst[0] = src[0];
-        dst[1] = src[1];
-        dst[2] = src[2];
-      }
+      for (std::size_t i = 0; i + 1 < pixels; ++i, src += 4, dst += 3) std::memcpy(dst, src, 4);
+      std::memcpy(dst, src, 3);
       return;
     }
     case 2: downsampleBlocks<2>(rgba, out); return;
@@ -673,15 +698,15 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
       impl_->ground = uploadGround(style_);
       impl_->ground_built = true;
     }
-    selectPrimitives<4>(impl_->ground.positions, impl_->ground.indices, projection, view, camera.z_near, width,
-                        height, impl_->spans, impl_->frame_index_data);
+    selectPrimitives<4>(impl_->ground.positions, impl_->ground.indices, impl_->ground.abs_max, projection, view,
+                        camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
   }
   const std::size_t ground_count = impl_->frame_index_data.size();
   for (Item& item : items) {
     item.gpu = &gpuMesh(item);
     item.first = impl_->frame_index_data.size();
-    selectPrimitives<3>(item.gpu->positions, item.gpu->indices, projection, view * item.model, camera.z_near, width,
-                        height, impl_->spans, impl_->frame_index_data);
+    selectPrimitives<3>(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
+                        camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
     item.count = impl_->frame_index_data.size() - item.first;
   }
   if (impl_->frame_indices == 0) glGenBuffers(1, &impl_->frame_indices);
