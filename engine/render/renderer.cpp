@@ -206,10 +206,8 @@ struct GpuMesh {
 // The ground checker as one vertex buffer (position and colour per corner, 4 corners a
 // cell, drawn as GL_QUADS in the order immediate mode drew them).
 struct GpuGround {
-  GLuint vertices = 0;           // 3 position floats, 4 colour floats per corner
-  std::vector<float> positions;  // the positions on the CPU, for selectPrimitives
-  std::vector<GLuint> indices;   // 0, 1, 2, ...: 4 corners a quad
-  Eigen::Vector3d abs_max = Eigen::Vector3d::Zero();  // largest |coordinate| per axis
+  GLuint vertices = 0;  // 3 position floats, 4 colour floats per corner
+  GLsizei vertex_count = 0;
 };
 
 namespace {
@@ -350,8 +348,8 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
 // |P| |V M| applied to the mesh's largest |coordinate| (float rounding of the products
 // and the sums, ~1e-7 relative, with a factor 10 to spare; the absolute products cover
 // the cancellation of the float product P V M).
-// K = 3 (triangles) or 4 (the ground's planar quads, whose two triangles cover the
-// convex hull of their four corners).
+// K = 3 (triangles); 4 would do for planar convex quads (their two triangles cover the
+// convex hull of their corners).
 template <int K>
 void selectPrimitives(const std::vector<float>& positions, const std::vector<GLuint>& indices,
                       const Eigen::Vector3d& abs_max, const Eigen::Matrix4d& projection,
@@ -484,17 +482,11 @@ GpuGround uploadGround(const RenderStyle& style) {
   glGenBuffers(1, &ground.vertices);
   glBindBuffer(GL_ARRAY_BUFFER, ground.vertices);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-  for (std::size_t v = 0; v < data.size(); v += 7) {
-    ground.positions.insert(ground.positions.end(), data.begin() + static_cast<std::ptrdiff_t>(v),
-                            data.begin() + static_cast<std::ptrdiff_t>(v + 3));
-    ground.indices.push_back(static_cast<GLuint>(v / 7));
-  }
-  ground.abs_max = largestAbsCoordinates(ground.positions);
+  ground.vertex_count = static_cast<GLsizei>(data.size() / 7);
   return ground;
 }
 
-// Draws `count` quads' indices from `first` of the frame's element buffer (bound).
-void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view, std::size_t first, std::size_t count) {
+void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
   loadMatrix(view);
   // Pushed back in depth so that a face lying on the ground (a base plate) wins.
   glEnable(GL_POLYGON_OFFSET_FILL);
@@ -505,8 +497,7 @@ void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view, std::size_
   glEnableClientState(GL_COLOR_ARRAY);
   glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
   glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawElements(GL_QUADS, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
-                 reinterpret_cast<const void*>(first * sizeof(GLuint)));  // NOLINT: GL offset
+  glDrawArrays(GL_QUADS, 0, ground.vertex_count);
   glDisableClientState(GL_COLOR_ARRAY);
   glDisableClientState(GL_VERTEX_ARRAY);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -690,18 +681,19 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     return impl_->gpu_meshes.emplace(item.draw.mesh, uploadMesh(*item.draw.mesh)).first->second;
   };
 
-  // The ground's quads and every item's triangles that can reach a pixel, in one element buffer.
   const Eigen::Matrix4d view = computeX_CW(camera).matrix();
-  impl_->frame_index_data.clear();
   if (style_.ground) {
     if (!impl_->ground_built) {
       impl_->ground = uploadGround(style_);
       impl_->ground_built = true;
     }
-    selectPrimitives<4>(impl_->ground.positions, impl_->ground.indices, impl_->ground.abs_max, projection, view,
-                        camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
+    drawGround(impl_->ground, view);
   }
-  const std::size_t ground_count = impl_->frame_index_data.size();
+
+  // The triangles of every item that can reach a pixel, in one element buffer. (The
+  // ground's quads are all drawn: selecting them, 784 of the bench scene's 1024, did not
+  // pay.)
+  impl_->frame_index_data.clear();
   for (Item& item : items) {
     item.gpu = &gpuMesh(item);
     item.first = impl_->frame_index_data.size();
@@ -713,7 +705,6 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->frame_indices);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl_->frame_index_data.size() * sizeof(GLuint)),
                impl_->frame_index_data.data(), GL_STREAM_DRAW);
-  if (ground_count > 0) drawGround(impl_->ground, view, 0, ground_count);
 
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
