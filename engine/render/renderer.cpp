@@ -230,6 +230,7 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const TriangleMesh>> gpu_owned;
   GpuGround ground;
   bool ground_built = false;
+  bool has_sync = false;                 // GL_ARB_sync: glFenceSync flushes without waiting
   GLuint frame_indices = 0;              // element buffer of the frame's selected triangles
   std::vector<GLuint> frame_index_data;  // its contents, rebuilt each frame
   std::vector<std::array<int, 4>> spans;  // scratch of selectPrimitives
@@ -652,6 +653,9 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   if (gl_renderer_.empty()) {
     const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     gl_renderer_ = name != nullptr ? name : "unknown";
+    const auto* extensions = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
+    impl_->has_sync =
+        extensions != nullptr && std::string_view(extensions).find("GL_ARB_sync") != std::string_view::npos;
   }
 
   glViewport(0, 0, width, height);
@@ -688,6 +692,11 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
       impl_->ground_built = true;
     }
     drawGround(impl_->ground, view);
+    // Hands the ground to llvmpipe's rasteriser threads now, so that they fill it while
+    // this thread transforms and bins the items (a fence flushes without waiting;
+    // glFlush would wait, since OSMesa copies the colour buffer out on a flush). The
+    // image is the same: the ground is drawn first either way.
+    if (impl_->has_sync) glDeleteSync(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
   }
 
   // The triangles of every item that can reach a pixel, in one element buffer. (The
