@@ -188,15 +188,19 @@ void from_json(const nlohmann::json& j, RenderStyle& style) {
 }
 
 // ------------------------------------------------------------------ renderer
-// A mesh uploaded once into GL buffer objects: its (position, normal) pairs made unique,
-// interleaved, and its triangles as indices into them, in the mesh's own order. The
+// A mesh uploaded once into a GL buffer object: its (position, normal) pairs made unique,
+// interleaved, and its triangles as indices into them, in the mesh's own order (kept on
+// the CPU: the triangles that can reach a pixel are chosen per frame, selectPrimitives). The
 // vertex stage then runs once per distinct vertex instead of three times per triangle,
 // and nothing is copied from client memory per frame; the triangles, their order and
 // each vertex's numbers are the mesh's, so the rasterised image is the same.
 struct GpuMesh {
   GLuint vertices = 0;  // 6 floats per vertex: position, normal
-  GLuint indices = 0;   // 3 GLuint per triangle
-  GLsizei index_count = 0;
+  // The same numbers on the CPU, for the per-frame test of which triangles can reach a
+  // pixel (selectPrimitives): 3 position floats per vertex, 3 indices per triangle.
+  std::vector<float> positions;
+  std::vector<GLuint> indices;
+  Eigen::Vector3d abs_max = Eigen::Vector3d::Zero();  // largest |coordinate| per axis
 };
 
 // The ground checker as one vertex buffer (position and colour per corner, 4 corners a
@@ -206,6 +210,18 @@ struct GpuGround {
   GLsizei vertex_count = 0;
 };
 
+namespace {
+Eigen::Vector3d largestAbsCoordinates(const std::vector<float>& positions) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i + 2 < positions.size(); i += 3) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      m[static_cast<Eigen::Index>(k)] = std::max(m[static_cast<Eigen::Index>(k)], std::abs(double{positions[i + k]}));
+    }
+  }
+  return m;
+}
+}  // namespace
+
 struct Renderer::Impl {
   OSMesaContext context = nullptr;
   // Buffers of the meshes drawn so far, by mesh; the shared_ptr keeps a cached mesh
@@ -214,6 +230,10 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const TriangleMesh>> gpu_owned;
   GpuGround ground;
   bool ground_built = false;
+  bool has_sync = false;                 // GL_ARB_sync: glFenceSync flushes without waiting
+  GLuint frame_indices = 0;              // element buffer of the frame's selected triangles
+  std::vector<GLuint> frame_index_data;  // its contents, rebuilt each frame
+  std::vector<std::array<int, 4>> spans;  // scratch of selectPrimitives
   std::vector<std::uint8_t> rgba;  // OSMesa colour buffer, 4 bytes per pixel
   int buffer_width = 0;
   int buffer_height = 0;
@@ -305,20 +325,104 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
   glBindBuffer(GL_ARRAY_BUFFER, gpu.vertices);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)), interleaved.data(),
                GL_STATIC_DRAW);
-  glGenBuffers(1, &gpu.indices);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.indices);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(GLuint)), indices.data(),
-               GL_STATIC_DRAW);
-  gpu.index_count = static_cast<GLsizei>(indices.size());
+  gpu.positions.reserve(interleaved.size() / 2);
+  for (std::size_t v = 0; v < interleaved.size(); v += 6) {
+    gpu.positions.insert(gpu.positions.end(), interleaved.begin() + static_cast<std::ptrdiff_t>(v),
+                         interleaved.begin() + static_cast<std::ptrdiff_t>(v + 3));
+  }
+  gpu.indices = std::move(indices);
+  gpu.abs_max = largestAbsCoordinates(gpu.positions);
   return gpu;
 }
 
-void drawMesh(const GpuMesh& mesh) {
+// Appends to `out` the triangles of `mesh` (in their order) that can cover the centre of
+// a pixel of the width x height viewport, the others being left out: with one sample per
+// pixel, at its centre, a triangle that covers no pixel centre produces no fragment, so
+// leaving it out changes no pixel and no depth. Most triangles of a small sphere (2.2 k
+// triangles over a hundred pixels) cover none. The test is conservative: a triangle is
+// dropped only if all three vertices lie beyond the near plane (w >= z_near: no clipping
+// but by the far plane, whose clipped polygon lies inside the projected triangle) and its
+// window-space bounding box, widened per vertex by a margin, contains no pixel centre of
+// the viewport. The margin covers the rasteriser's snapping to 1/256 pixel (1/64) and the
+// difference between this double-precision transform and the GL's float one: a bound
+// 2e-6 (|x| + |x/w| |w|) / w on the error of x/w, |x| and |w| being the rows of
+// |P| |V M| applied to the mesh's largest |coordinate| (float rounding of the products
+// and the sums, ~1e-7 relative, with a factor 10 to spare; the absolute products cover
+// the cancellation of the float product P V M).
+// K = 3 (triangles); 4 would do for planar convex quads (their two triangles cover the
+// convex hull of their corners).
+template <int K>
+void selectPrimitives(const std::vector<float>& positions, const std::vector<GLuint>& indices,
+                      const Eigen::Vector3d& abs_max, const Eigen::Matrix4d& projection,
+                      const Eigen::Matrix4d& view_model, double z_near, int width, int height,
+                      std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
+  constexpr double kSnap = 1.0 / 64.0;  // [pixel]
+  constexpr double kRelative = 2e-6;
+  const std::size_t n = positions.size() / 3;
+  spans.resize(n);
+  const Eigen::Matrix4d M = projection * view_model;
+  // The rows |x|, |w| of |P| |V M| |p|, bounded over the mesh by its largest |coordinate|.
+  const Eigen::Vector4d bound =
+      (projection.cwiseAbs() * view_model.cwiseAbs()) * Eigen::Vector4d(abs_max.x(), abs_max.y(), abs_max.z(), 1.0);
+  const double half_w = 0.5 * width, half_h = 0.5 * height;
+  // Per vertex and axis, with f = window coordinate - 0.5 (pixel centre k + 0.5 is at
+  // f = k) and margin m: L = floor(f - m), H = floor(f + m), clamped to [-1, size - 1].
+  // A triangle's widened box [lo, hi] holds a centre k of the viewport iff some integer k
+  // in [0, size - 1] has lo < k <= hi (a centre exactly at the widened edge is still m
+  // outside the triangle), i.e. iff max H > min L over its vertices (floor and the clamp
+  // are monotonic). A vertex before the near plane gets L = -2, H = size: kept.
+  // floor of v clamped to [-1, size - 1], without a libm call: clamping first to
+  // [-1, size] keeps the truncation in range, and truncation is floor for v >= 0.
+  auto clampedFloor = [](double v, int size) {
+    const double c = std::clamp(v, -1.0, static_cast<double>(size));
+    const int t = static_cast<int>(c);
+    return std::min(t - (c < static_cast<double>(t) ? 1 : 0), size - 1);
+  };
+  auto span = [&clampedFloor](double f, double m, int size, int& lo, int& hi) {
+    lo = clampedFloor(f - m, size);
+    hi = clampedFloor(f + m, size);
+  };
+  for (std::size_t v = 0; v < n; ++v) {
+    const double px = positions[3 * v], py = positions[3 * v + 1], pz = positions[3 * v + 2];
+    const double cx = M(0, 0) * px + M(0, 1) * py + M(0, 2) * pz + M(0, 3);
+    const double cy = M(1, 0) * px + M(1, 1) * py + M(1, 2) * pz + M(1, 3);
+    const double cw = M(3, 0) * px + M(3, 1) * py + M(3, 2) * pz + M(3, 3);
+    std::array<int, 4>& sv = spans[v];
+    if (!(cw >= z_near) || !std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(cw)) {
+      sv = {-2, width, -2, height};
+      continue;
+    }
+    const double inv_w = 1.0 / cw;
+    const double x = cx * inv_w, y = cy * inv_w;
+    span((x + 1.0) * half_w - 0.5, kSnap + kRelative * (bound.x() + std::abs(x) * bound.w()) * inv_w * half_w,
+         width, sv[0], sv[1]);
+    span((y + 1.0) * half_h - 0.5, kSnap + kRelative * (bound.y() + std::abs(y) * bound.w()) * inv_w * half_h,
+         height, sv[2], sv[3]);
+  }
+  const std::size_t begin = out.size();
+  out.resize(begin + indices.size());
+  GLuint* dst = out.data() + begin;
+  const GLuint* idx = indices.data();
+  for (std::size_t t = 0; t + K <= indices.size(); t += K) {
+    std::array<int, 4> box = spans[idx[t]];  // min L x, max H x, min L y, max H y
+    for (int k = 1; k < K; ++k) {
+      const std::array<int, 4>& sv = spans[idx[t + static_cast<std::size_t>(k)]];
+      box = {std::min(box[0], sv[0]), std::max(box[1], sv[1]), std::min(box[2], sv[2]), std::max(box[3], sv[3])};
+    }
+    if (box[1] > box[0] && box[3] > box[2]) {
+      for (int k = 0; k < K; ++k) *dst++ = idx[t + static_cast<std::size_t>(k)];
+    }
+  }
+  out.resize(static_cast<std::size_t>(dst - out.data()));
+}
+
+// Draws `count` indices from `first` of the frame's element buffer (bound) with the vertices of `mesh`.
+void drawMesh(const GpuMesh& mesh, std::size_t first, std::size_t count) {
   glBindBuffer(GL_ARRAY_BUFFER, mesh.vertices);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh.indices);
   glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), nullptr);
   glNormalPointer(GL_FLOAT, 6 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(first * sizeof(GLuint)));  // NOLINT: GL offset
 }
 
 void setupLights(bool lighting) {
@@ -424,15 +528,12 @@ void downsampleBlocks(const std::vector<std::uint8_t>& rgba, Image& out) {
 
 void downsample(const std::vector<std::uint8_t>& rgba, int s, Image& out) {
   switch (s) {
-    case 1: {  // RGBA to RGB
+    case 1: {  // RGBA to RGB: 4 bytes copied per pixel, the 4th overwritten by the next pixel
       const std::size_t pixels = static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height);
       const std::uint8_t* src = rgba.data();
       std::uint8_t* dst = out.rgb.data();
-      for (std::size_t i = 0; i < pixels; ++i, src += 4, dst += 3) {
-        dst[0] = src[0];
-        dst[1] = src[1];
-        dst[2] = src[2];
-      }
+      for (std::size_t i = 0; i + 1 < pixels; ++i, src += 4, dst += 3) std::memcpy(dst, src, 4);
+      std::memcpy(dst, src, 3);
       return;
     }
     case 2: downsampleBlocks<2>(rgba, out); return;
@@ -520,6 +621,9 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     Eigen::Matrix4d model;  // geometry frame (scaled unit mesh) in W
     Rgba rgba;
     std::shared_ptr<const TriangleMesh> keep_alive;
+    const GpuMesh* gpu = nullptr;
+    std::size_t first = 0;  // its selected triangles in the frame's element buffer
+    std::size_t count = 0;
   };
   std::vector<Item> items;
   items.reserve(scene.size());
@@ -549,6 +653,9 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   if (gl_renderer_.empty()) {
     const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     gl_renderer_ = name != nullptr ? name : "unknown";
+    const auto* extensions = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
+    impl_->has_sync =
+        extensions != nullptr && std::string_view(extensions).find("GL_ARB_sync") != std::string_view::npos;
   }
 
   glViewport(0, 0, width, height);
@@ -564,7 +671,8 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   glEnable(GL_NORMALIZE);  // non-uniform scales (cylinders, meshes) need renormalised normals
 
   glMatrixMode(GL_PROJECTION);
-  loadMatrix(computeProjection(camera));
+  const Eigen::Matrix4d projection = computeProjection(camera);
+  loadMatrix(projection);
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
   setupLights(style_.lighting);
@@ -584,7 +692,28 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
       impl_->ground_built = true;
     }
     drawGround(impl_->ground, view);
+    // Hands the ground to llvmpipe's rasteriser threads now, so that they fill it while
+    // this thread transforms and bins the items (a fence flushes without waiting;
+    // glFlush would wait, since OSMesa copies the colour buffer out on a flush). The
+    // image is the same: the ground is drawn first either way.
+    if (impl_->has_sync) glDeleteSync(glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
   }
+
+  // The triangles of every item that can reach a pixel, in one element buffer. (The
+  // ground's quads are all drawn: selecting them, 784 of the bench scene's 1024, did not
+  // pay.)
+  impl_->frame_index_data.clear();
+  for (Item& item : items) {
+    item.gpu = &gpuMesh(item);
+    item.first = impl_->frame_index_data.size();
+    selectPrimitives<3>(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
+                        camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
+    item.count = impl_->frame_index_data.size() - item.first;
+  }
+  if (impl_->frame_indices == 0) glGenBuffers(1, &impl_->frame_indices);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->frame_indices);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl_->frame_index_data.size() * sizeof(GLuint)),
+               impl_->frame_index_data.data(), GL_STREAM_DRAW);
 
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
@@ -594,9 +723,10 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
       transparent.push_back(&item);
       continue;
     }
+    if (item.count == 0) continue;
     loadMatrix(view * item.model);
     glColor4d(item.rgba[0], item.rgba[1], item.rgba[2], 1.0);
-    drawMesh(gpuMesh(item));
+    drawMesh(*item.gpu, item.first, item.count);
   }
   if (!transparent.empty()) {
     // Farthest first (by the distance of the item's origin from the eye), without
@@ -613,10 +743,11 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
     for (const Item* item : transparent) {
+      if (item->count == 0) continue;
       loadMatrix(view * item->model);
       glFrontFace(item->model.topLeftCorner<3, 3>().determinant() < 0.0 ? GL_CW : GL_CCW);
       glColor4d(item->rgba[0], item->rgba[1], item->rgba[2], item->rgba[3]);
-      drawMesh(gpuMesh(*item));
+      drawMesh(*item->gpu, item->first, item->count);
     }
     glFrontFace(GL_CCW);
     glDisable(GL_CULL_FACE);
