@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -193,6 +194,55 @@ TEST(Renderer, SameInputGivesTheSameImage) {
   EXPECT_EQ(first.rgb, second.rgb);
   Renderer b(style);
   EXPECT_EQ(first.rgb, b.render(scene, camera).rgb);
+}
+
+TEST(Renderer, TriangleSelectionChangesNoPixel) {
+  // Many small and large items at random poses, partly off screen and across the near
+  // plane, lit and flat, supersampled or not, opaque and translucent: drawing only the
+  // triangles that can reach a pixel centre must give the image of drawing them all, to
+  // the byte. (Small spheres are where most triangles are left out.)
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Geometry> shapes;
+  for (int i = 0; i < 60; ++i) {
+    const double size = 0.002 + 0.05 * (0.5 + 0.5 * u(rng)) * (i % 7 == 0 ? 8.0 : 1.0);
+    const Rgba rgba{0.5 + 0.5 * u(rng), 0.5 + 0.5 * u(rng), 0.5 + 0.5 * u(rng), i % 9 == 0 ? 0.5 : 1.0};
+    switch (i % 3) {
+      case 0: shapes.push_back(makeGeometry(Sphere{size}, rgba)); break;
+      case 1: shapes.push_back(makeGeometry(Cylinder{size, 3.0 * size}, rgba)); break;
+      default: shapes.push_back(makeGeometry(Box{{size, 2.0 * size, 0.5 * size}}, rgba)); break;
+    }
+  }
+  shapes.push_back(makeGeometry(Mesh{std::string(FBSIM_TESTS_DIR) + "/data/tetrahedron.obj", {0.05, 0.05, 0.05}}));
+  for (int round = 0; round < 6; ++round) {
+    std::vector<PlacedGeometry> scene;
+    for (const Geometry& g : shapes) {
+      PlacedGeometry p = place(g, {1.2 * u(rng), 1.2 * u(rng), 0.6 + 0.6 * u(rng)});
+      p.X_WG.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+      scene.push_back(p);
+    }
+    Camera camera;
+    camera.p_WC = {2.5 + 0.5 * u(rng), 0.5 * u(rng), 1.0 + 0.5 * u(rng)};
+    camera.p_WT = {0.1 * u(rng), 0.1 * u(rng), 0.5};
+    camera.width = 160 + 40 * round;
+    camera.height = 120 + 30 * round;
+    if (round == 5) {
+      camera.p_WC = {0.3, 0.2, 0.7};  // inside the cloud: items cross the near plane
+      camera.z_near = 0.05;
+    }
+    RenderStyle style;
+    style.lighting = round % 2 == 0;
+    style.supersampling = round % 3 == 2 ? 2 : 1;
+    Renderer selected(style), all(style);
+    all.setTriangleSelection(false);
+    ASSERT_TRUE(selected.triangleSelection());
+    const Image a = selected.render(scene, camera);
+    const Image b = all.render(scene, camera);
+    ASSERT_EQ(a.rgb.size(), b.rgb.size());
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < a.rgb.size(); ++i) differing += a.rgb[i] != b.rgb[i] ? 1 : 0;
+    EXPECT_EQ(differing, 0U) << "round " << round;
+  }
 }
 
 TEST(Renderer, LightingGivesVisibleFacesOfABoxDifferentShades) {

@@ -706,8 +706,13 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   for (Item& item : items) {
     item.gpu = &gpuMesh(item);
     item.first = impl_->frame_index_data.size();
-    selectPrimitives<3>(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
-                        camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
+    if (select_triangles_) {
+      selectPrimitives<3>(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
+                          camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
+    } else {
+      impl_->frame_index_data.insert(impl_->frame_index_data.end(), item.gpu->indices.begin(),
+                                     item.gpu->indices.end());
+    }
     item.count = impl_->frame_index_data.size() - item.first;
   }
   if (impl_->frame_indices == 0) glGenBuffers(1, &impl_->frame_indices);

@@ -74,6 +74,13 @@ class Renderer {
   ///         the OSMesa context cannot be bound to the image buffer.
   Image render(const std::vector<PlacedGeometry>& scene, const Camera& camera);
 
+  /// Draw only the triangles that can cover a pixel centre (the default; each frame's
+  /// selection, renderer.cpp's selectPrimitives): with one sample per pixel at its centre
+  /// the others produce no fragment, so the image is the same with fewer triangles for the
+  /// rasteriser. Off: every triangle is drawn (to check the selection against).
+  void setTriangleSelection(bool on) { select_triangles_ = on; }
+  [[nodiscard]] bool triangleSelection() const { return select_triangles_; }
+
   [[nodiscard]] const RenderStats& stats() const { return stats_; }
   void resetStats() { stats_ = RenderStats{}; }
   [[nodiscard]] const RenderStyle& style() const { return style_; }
@@ -88,6 +95,7 @@ class Renderer {
   RenderStats stats_;
   MeshCache meshes_;
   std::string gl_renderer_;
+  bool select_triangles_ = true;
 };
 
 }  // namespace fbsim::engine
