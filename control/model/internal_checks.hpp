@@ -48,6 +48,12 @@ inline void checkTimeStep(const char* who, double dt) {
 /// t and every entry finite. @throws std::invalid_argument naming `who` and the entry.
 template <typename Input>
 void checkStepArguments(const char* who, const Input& in) {
+  // The common case without a message built (no allocation on the step path); the
+  // entry-by-entry checks below only when something is not finite.
+  if (std::isfinite(in.t) && in.q.allFinite() && in.qdot.allFinite() && in.q_des.allFinite() &&
+      in.J_L_q.allFinite() && in.Y_q.allFinite()) {
+    return;
+  }
   const std::string w(who);
   if (!std::isfinite(in.t)) {
     throw std::invalid_argument(w + ": t is not finite");
