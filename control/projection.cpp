@@ -1,5 +1,6 @@
 #include "control/projection.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -70,31 +71,60 @@ bool ParameterBox::contains(const Eigen::Ref<const Eigen::VectorXd>& phi) const 
   return (phi.array() >= lower.array()).all() && (phi.array() <= upper.array()).all();
 }
 
+namespace {
+// (21) for one parameter: the rate, or 0 where the estimate is at a bound and Omega points out.
+double projectedRate(double phihat, double omega, double lower, double upper) {
+  const bool at_lower_outward = phihat <= lower && omega < 0.0;
+  const bool at_upper_outward = phihat >= upper && omega > 0.0;
+  return at_lower_outward || at_upper_outward ? 0.0 : omega;
+}
+
+void checkOutputSize(Eigen::Index size, Eigen::Index expected, const char* where) {
+  if (size != expected) {
+    throw std::invalid_argument(std::string(where) + ": the output has size " + std::to_string(size) + ", expected " +
+                                std::to_string(expected));
+  }
+}
+}  // namespace
+
+void computeProjectedRate(const Eigen::Ref<const Eigen::VectorXd>& phihat,
+                          const Eigen::Ref<const Eigen::VectorXd>& omega, const ParameterBox& box,
+                          Eigen::Ref<Eigen::VectorXd> rate) {
+  checkSizes(phihat, omega, box, "computeProjectedRate");
+  checkOutputSize(rate.size(), omega.size(), "computeProjectedRate");
+  for (Eigen::Index i = 0; i < rate.size(); ++i) rate[i] = projectedRate(phihat[i], omega[i], box.lower[i], box.upper[i]);
+}
+
 Eigen::VectorXd computeProjectedRate(const Eigen::Ref<const Eigen::VectorXd>& phihat,
                                      const Eigen::Ref<const Eigen::VectorXd>& omega,
                                      const ParameterBox& box) {
-  checkSizes(phihat, omega, box, "computeProjectedRate");
-  Eigen::VectorXd rate = omega;
-  for (Eigen::Index i = 0; i < rate.size(); ++i) {
-    const bool at_lower_outward = phihat[i] <= box.lower[i] && omega[i] < 0.0;
-    const bool at_upper_outward = phihat[i] >= box.upper[i] && omega[i] > 0.0;
-    if (at_lower_outward || at_upper_outward) {
-      rate[i] = 0.0;
-    }
-  }
+  Eigen::VectorXd rate(omega.size());
+  computeProjectedRate(phihat, omega, box, rate);
   return rate;
+}
+
+void stepProjectedEuler(const Eigen::Ref<const Eigen::VectorXd>& phihat, const Eigen::Ref<const Eigen::VectorXd>& omega,
+                        const ParameterBox& box, double dt, Eigen::Ref<Eigen::VectorXd> next) {
+  if (!std::isfinite(dt) || dt <= 0.0) {
+    throw std::invalid_argument("stepProjectedEuler: dt must be finite and > 0, got " +
+                                std::to_string(dt));
+  }
+  checkSizes(phihat, omega, box, "computeProjectedRate");  // the checks (and messages) of the rate
+  checkOutputSize(next.size(), phihat.size(), "stepProjectedEuler");
+  // clamp(phihat + dt proj{Omega}, lower, upper) entry by entry: the same operations as
+  // the vector expression (max with the lower bound, then min with the upper).
+  for (Eigen::Index i = 0; i < phihat.size(); ++i) {
+    const double euler = phihat[i] + dt * projectedRate(phihat[i], omega[i], box.lower[i], box.upper[i]);
+    next[i] = std::min(std::max(euler, box.lower[i]), box.upper[i]);
+  }
 }
 
 Eigen::VectorXd stepProjectedEuler(const Eigen::Ref<const Eigen::VectorXd>& phihat,
                                    const Eigen::Ref<const Eigen::VectorXd>& omega,
                                    const ParameterBox& box, double dt) {
-  if (!std::isfinite(dt) || dt <= 0.0) {
-    throw std::invalid_argument("stepProjectedEuler: dt must be finite and > 0, got " +
-                                std::to_string(dt));
-  }
-  const Eigen::VectorXd rate = computeProjectedRate(phihat, omega, box);
-  Eigen::VectorXd next = phihat + dt * rate;
-  return next.cwiseMax(box.lower).cwiseMin(box.upper);
+  Eigen::VectorXd next(phihat.size());
+  stepProjectedEuler(phihat, omega, box, dt, next);
+  return next;
 }
 
 }  // namespace fbsim::control

@@ -38,6 +38,10 @@ struct ParameterBox {
 Eigen::VectorXd computeProjectedRate(const Eigen::Ref<const Eigen::VectorXd>& phihat,
                                      const Eigen::Ref<const Eigen::VectorXd>& omega,
                                      const ParameterBox& box);
+/// The same into `rate` (size r; no allocation).
+void computeProjectedRate(const Eigen::Ref<const Eigen::VectorXd>& phihat,
+                          const Eigen::Ref<const Eigen::VectorXd>& omega, const ParameterBox& box,
+                          Eigen::Ref<Eigen::VectorXd> rate);
 
 /// One explicit Euler step of phihat' = proj{Omega} over dt, followed by a clamp onto the
 /// box: phihat_next = clamp(phihat + dt proj{Omega}, lower, upper).
@@ -53,5 +57,8 @@ Eigen::VectorXd computeProjectedRate(const Eigen::Ref<const Eigen::VectorXd>& ph
 Eigen::VectorXd stepProjectedEuler(const Eigen::Ref<const Eigen::VectorXd>& phihat,
                                    const Eigen::Ref<const Eigen::VectorXd>& omega,
                                    const ParameterBox& box, double dt);
+/// The same into `next` (size r; no allocation; may be phihat itself).
+void stepProjectedEuler(const Eigen::Ref<const Eigen::VectorXd>& phihat, const Eigen::Ref<const Eigen::VectorXd>& omega,
+                        const ParameterBox& box, double dt, Eigen::Ref<Eigen::VectorXd> next);
 
 }  // namespace fbsim::control

@@ -32,6 +32,21 @@ Eigen::VectorXd computeSig(const Eigen::Ref<const Eigen::VectorXd>& x, double al
 /// Elementwise tanh, (4).
 Eigen::VectorXd computeTanh(const Eigen::Ref<const Eigen::VectorXd>& x);
 
+/// computeSig and computeTanh of a fixed-size vector, without a heap temporary: every entry
+/// through the same scalar function, so the same numbers.
+template <int N>
+  requires(N > 0)
+Eigen::Matrix<double, N, 1> computeSig(const Eigen::Matrix<double, N, 1>& x, double alpha) {
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) out[i] = sigPow(x[i], alpha);
+  return out;
+}
+template <int N>
+  requires(N > 0)
+Eigen::Matrix<double, N, 1> computeTanh(const Eigen::Matrix<double, N, 1>& x) {
+  return x.array().tanh().matrix();
+}
+
 /// Elementwise sech^2 = 1 - tanh^2, (6) (the derivative of (4)).
 Eigen::VectorXd computeSech2(const Eigen::Ref<const Eigen::VectorXd>& x);
 

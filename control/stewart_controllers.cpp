@@ -29,11 +29,11 @@ StewartVector6 solveLegForces(const StewartMatrix6& J_L_q, const StewartVector6&
 // The adaptive law's half of a step, after the law's F: Omega (20) and proj{Omega} (21) at
 // the current estimate, and which parameters the projection freezes.
 void computeAdaptation(const StewartControllerInput& in, const StewartVector6& tanh_for_adaptation,
-                       const StewartAdaptiveLawParams& adaptation, const StewartControllerState& state,
-                       StewartControllerOutput& out) {
+                       const StewartAdaptiveLawParams& adaptation, const ParameterBox& box,
+                       const StewartControllerState& state, StewartControllerOutput& out) {
   out.phihat = state.phihat;
   out.omega = computeAdaptationSignal(in.Y_q, in.qdot, tanh_for_adaptation, adaptation);
-  out.phihat_dot = computeProjectedRate(state.phihat, out.omega, adaptation.box());
+  computeProjectedRate(state.phihat, out.omega, box, out.phihat_dot);
   for (int i = 0; i < 3; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     out.projection_froze[ui] = out.phihat_dot[i] != out.omega[i];
@@ -42,10 +42,10 @@ void computeAdaptation(const StewartControllerInput& in, const StewartVector6& t
 }
 
 // Explicit Euler on (19)-(21) over dt with the clamp, and the projection statistics.
-void advanceAdaptation(double t, double dt, const StewartAdaptiveLawParams& adaptation,
+void advanceAdaptation(double t, double dt, const StewartAdaptiveLawParams& adaptation, const ParameterBox& box,
                        StewartControllerState& state, StewartControllerOutput& out) {
-  const ParameterBox box = adaptation.box();
-  const StewartParamVector next = stepProjectedEuler(state.phihat, out.omega, box, dt);
+  StewartParamVector next;
+  stepProjectedEuler(state.phihat, out.omega, box, dt, next);
 
   // Projection statistics (observe only; `next` is what stepProjectedEuler returned).
   const StewartParamVector euler = state.phihat + dt * out.phihat_dot;  // before the clamp
@@ -318,11 +318,13 @@ StewartLawGains lawGainsOf(const AcParams& params) {
   return g;
 }
 
-StewartAdaptiveController::StewartAdaptiveController(const TcacParams& params) : gains_(lawGainsOf(params)) {
+StewartAdaptiveController::StewartAdaptiveController(const TcacParams& params)
+    : gains_(lawGainsOf(params)), box_(gains_.adaptation.box()) {
   reset();
 }
 
-StewartAdaptiveController::StewartAdaptiveController(const AcParams& params) : gains_(lawGainsOf(params)) {
+StewartAdaptiveController::StewartAdaptiveController(const AcParams& params)
+    : gains_(lawGainsOf(params)), box_(gains_.adaptation.box()) {
   reset();
 }
 
@@ -340,8 +342,8 @@ const StewartControllerOutput& StewartAdaptiveController::computeOutput(const St
   const StewartVector6 dq = in.q - in.q_des;  // (16)
   StewartVector6 T1, TD;
   if (tcac) {
-    T1 = computeTanh(gains_.K_P1.cwiseProduct(dq));
-    TD = computeTanh(gains_.K_D.cwiseProduct(in.qdot));
+    T1 = computeTanh(StewartVector6(gains_.K_P1.cwiseProduct(dq)));
+    TD = computeTanh(StewartVector6(gains_.K_D.cwiseProduct(in.qdot)));
   } else {  // (22): K_P1 = K_D = I
     T1 = computeTanh(dq);
     TD = computeTanh(in.qdot);
@@ -350,7 +352,7 @@ const StewartControllerOutput& StewartAdaptiveController::computeOutput(const St
   out.F_P1 = gains_.L_P1.cwiseProduct(T1);
   out.F_D = gains_.L_D.cwiseProduct(TD);
   if (tcac) {
-    const StewartVector6 T2 = computeTanh(gains_.K_P2.cwiseProduct(computeSig(dq, gains_.alpha)));
+    const StewartVector6 T2 = computeTanh(StewartVector6(gains_.K_P2.cwiseProduct(computeSig(dq, gains_.alpha))));
     out.F_P2 = gains_.L_P2.cwiseProduct(T2);
     out.F = out.F_gravity - out.F_P1 - out.F_P2 - out.F_D;  // bracket of (17)
   } else {
@@ -359,7 +361,7 @@ const StewartControllerOutput& StewartAdaptiveController::computeOutput(const St
   }
   computeActuatorStage(in.J_L_q, gains_.actuator, out);
   // Adaptive law: (20) with T1 (AC: K_P1 = I, Remark 4, with Table 1's AC Gamma and eps).
-  computeAdaptation(in, T1, gains_.adaptation, state_, out);
+  computeAdaptation(in, T1, gains_.adaptation, box_, state_, out);
   out_ = out;
   t_ = in.t;
   have_output_ = true;
@@ -372,7 +374,7 @@ void StewartAdaptiveController::advance(double dt) {
     throw std::logic_error("StewartAdaptiveController::advance: computeOutput has not been called since the last advance");
   }
   recordActuatorStatistics(out_, t_, state_);
-  advanceAdaptation(t_, dt, gains_.adaptation, state_, out_);
+  advanceAdaptation(t_, dt, gains_.adaptation, box_, state_, out_);
   have_output_ = false;
 }
 

@@ -309,6 +309,7 @@ class StewartAdaptiveController {
 
  private:
   StewartLawGains gains_;
+  ParameterBox box_;  // gains_.adaptation.box(), once (the gains do not change)
   StewartControllerState state_;
   Output out_;
   double t_ = 0.0;  ///< in.t of the last computeOutput

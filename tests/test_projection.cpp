@@ -123,3 +123,37 @@ TEST(Projection, Validation) {
     EXPECT_NE(std::string(e.what()).find("phi_lo[1]"), std::string::npos) << e.what();
   }
 }
+
+TEST(StepProjectedEuler, IntoAVectorIsTheVectorFormBitForBit) {
+  // The controllers' in-place forms against the returning ones (the literal vector
+  // expressions before): inside the box, at both bounds with Omega in and out, clamped
+  // overshoots, and the step written over phihat itself.
+  const auto box = makeBox();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 500; ++i) {
+    Eigen::Vector3d phihat, omega;
+    for (int k = 0; k < 3; ++k) {
+      const double r = u(rng);
+      phihat[k] = r < 0.2 ? box.lower[k] : r < 0.4 ? box.upper[k] : box.lower[k] + u(rng) * (box.upper[k] - box.lower[k]);
+      omega[k] = (u(rng) - 0.5) * (i % 2 == 0 ? 10.0 : 1e5);
+    }
+    const double dt = 1e-3 * (0.5 + u(rng));
+    Eigen::Vector3d rate, next;
+    fc::computeProjectedRate(phihat, omega, box, rate);
+    EXPECT_EQ(rate, fc::computeProjectedRate(phihat, omega, box)) << i;
+    const Eigen::VectorXd expected = fc::stepProjectedEuler(phihat, omega, box, dt);
+    // The expression the returning form was before the in-place one existed.
+    Eigen::VectorXd literal = phihat + dt * fc::computeProjectedRate(phihat, omega, box);
+    literal = literal.cwiseMax(box.lower).cwiseMin(box.upper);
+    EXPECT_EQ(expected, literal) << i;
+    fc::stepProjectedEuler(phihat, omega, box, dt, next);
+    EXPECT_EQ(Eigen::VectorXd(next), expected) << i;
+    Eigen::Vector3d in_place = phihat;
+    fc::stepProjectedEuler(in_place, omega, box, dt, in_place);
+    EXPECT_EQ(in_place, next) << i;
+  }
+  Eigen::Vector2d wrong;
+  EXPECT_THROW(fc::stepProjectedEuler(Eigen::Vector3d(1100, 80, 50), Eigen::Vector3d::Zero(), box, 1e-3, wrong),
+               std::invalid_argument);
+}

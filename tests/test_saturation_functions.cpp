@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -196,4 +197,22 @@ TEST(ComputeIntegralTanhSig, ElementwiseWithPerAxisGains) {
   EXPECT_NEAR(out[0], fc::lnCosh(3.0) / 2.0, 1e-13);
   EXPECT_NEAR(out[1], fc::lnCosh(0.2) / 0.5, 1e-13);
   EXPECT_EQ(out[2], 0.0);
+}
+
+TEST(FixedSize, TanhAndSigAreTheDynamicFormsBitForBit) {
+  // The controllers' fixed-size forms (no heap temporary) against the VectorXd ones, at
+  // run-time values (constants would let the compiler fold tanh with its own, correctly
+  // rounded arithmetic, which is not libm's).
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  for (int i = 0; i < 200; ++i) {
+    Eigen::Matrix<double, 6, 1> x;
+    for (int k = 0; k < 6; ++k) x[k] = u(rng) * (k == 5 ? 10.0 : 1.0);
+    if (i == 0) x[2] = 0.0;
+    const double alpha = 0.5 + 0.25 * u(rng) / 4.0;
+    const Eigen::Matrix<double, 6, 1> sig_fixed = fc::computeSig(x, alpha);
+    EXPECT_EQ(Eigen::VectorXd(sig_fixed), fc::computeSig(Eigen::VectorXd(x), alpha)) << i;
+    const Eigen::Matrix<double, 6, 1> tanh_fixed = fc::computeTanh(x);
+    EXPECT_EQ(Eigen::VectorXd(tanh_fixed), fc::computeTanh(Eigen::VectorXd(x))) << i;
+  }
 }
