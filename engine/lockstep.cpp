@@ -35,11 +35,14 @@ void JointLockstep::advanceInto(const Eigen::VectorXd& tau_command, const Eigen:
   applyInPlace(step);
 }
 
-void JointLockstep::saturateInto(const Eigen::VectorXd& tau_command, LockstepStep& step) const {
-  const Eigen::Index n = effort_limit_.size();
-  if (tau_command.size() != n)
+void JointLockstep::requireCommandSize(const Eigen::VectorXd& tau_command) const {
+  if (tau_command.size() != effort_limit_.size())
     throw std::invalid_argument("JointLockstep: command has " + std::to_string(tau_command.size()) +
-                                " entries, expected " + std::to_string(n));
+                                " entries, expected " + std::to_string(effort_limit_.size()));
+}
+
+void JointLockstep::saturateInto(const Eigen::VectorXd& tau_command, LockstepStep& step) const {
+  requireCommandSize(tau_command);
   step.t = world_.time();
   step.tau_command = tau_command;
   step.tau_actuator = tau_command.cwiseMax(-effort_limit_).cwiseMin(effort_limit_);
@@ -67,9 +70,7 @@ void JointLockstep::applyInPlace(const LockstepStep& step) {
 }
 
 Eigen::VectorXd JointLockstep::saturate(const Eigen::VectorXd& tau_command, int& count) const {
-  if (tau_command.size() != effort_limit_.size())
-    throw std::invalid_argument("JointLockstep: command has " + std::to_string(tau_command.size()) +
-                                " entries, expected " + std::to_string(effort_limit_.size()));
+  requireCommandSize(tau_command);
   Eigen::VectorXd out = tau_command.cwiseMax(-effort_limit_).cwiseMin(effort_limit_);
   count = static_cast<int>(((out - tau_command).array() != 0.0).count());
   return out;
@@ -77,25 +78,16 @@ Eigen::VectorXd JointLockstep::saturate(const Eigen::VectorXd& tau_command, int&
 
 LockstepStep JointLockstep::advance(const Eigen::VectorXd& tau_command, const Eigen::VectorXd& disturbance) {
   LockstepStep step;
-  step.t = world_.time();
-  step.tau_command = tau_command;
-  step.tau_actuator = saturate(tau_command, step.saturated_count);
-  step.disturbance = disturbance.size() == 0 ? Eigen::VectorXd::Zero(tau_command.size()) : disturbance;
-  return apply(std::move(step));
+  advanceInto(tau_command, disturbance, step);
+  return step;
 }
 
 LockstepStep JointLockstep::advanceWithFunction(const Eigen::VectorXd& tau_command,
                                                 const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& disturbance) {
   LockstepStep step;
-  step.t = world_.time();
-  step.tau_command = tau_command;
-  step.tau_actuator = saturate(tau_command, step.saturated_count);
-  step.disturbance = disturbance(step.tau_actuator);
-  return apply(std::move(step));
-}
-
-LockstepStep JointLockstep::apply(LockstepStep step) {
-  applyInPlace(step);
+  advanceWithFunctionInto(
+      tau_command, [&](const Eigen::VectorXd& tau_actuator, Eigen::VectorXd& w) { w = disturbance(tau_actuator); },
+      step);
   return step;
 }
 

@@ -77,11 +77,12 @@ class JointLockstep {
   }
 
  private:
+  // @throws std::invalid_argument unless tau_command has one entry per joint.
+  void requireCommandSize(const Eigen::VectorXd& tau_command) const;
   // step.t, step.tau_command, step.tau_actuator and step.saturated_count for tau_command.
   void saturateInto(const Eigen::VectorXd& tau_command, LockstepStep& step) const;
   LockstepStep advanceWithFunction(const Eigen::VectorXd& tau_command,
                                    const std::function<Eigen::VectorXd(const Eigen::VectorXd& tau_actuator)>& disturbance);
-  LockstepStep apply(LockstepStep step);
   void applyInPlace(const LockstepStep& step);
   World& world_;
   MultiBody& body_;

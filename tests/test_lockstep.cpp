@@ -164,8 +164,9 @@ TEST_F(LockstepTest, DisturbanceFromActuatorEffortSeesTheSaturatedValue) {
 }
 
 TEST_F(LockstepTest, DisturbanceFunctionIntoAReusedRecordIsTheSameStep) {
-  // advanceWithFunctionInto (the arm3 loop's, no allocation) against advance() with the
-  // same callable on a second, identical world: the same record and the same motion.
+  // advanceWithFunctionInto with one record reused over the steps (the arm3 loop's, no
+  // allocation) against advance() with a fresh record each step and the same callable on
+  // a second, identical world: the same record and the same motion.
   World world2(noGravity());
   MultiBody body2 = buildMultiBody(model_, world2);
   JointLockstep a(world_, body_, limit_), b(world2, body2, limit_);
