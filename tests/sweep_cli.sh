@@ -45,6 +45,19 @@ mpi_run() {  # mpi_run N ARGS...: sweep_mpi on N ranks (root allowed, oversubscr
     mpirun --oversubscribe -n "$n" "$SWEEP_MPI" "$@"
 }
 
+wait_for_points() {  # wait_for_points JOURNAL TRIES: until JOURNAL holds two finished points (TRIES x 20 ms at most)
+  for _ in $(seq 1 "$2"); do
+    [ -f "$1/points.jsonl" ] && [ "$(wc -l < "$1/points.jsonl")" -ge 2 ] && return
+    sleep 0.02
+  done
+}
+
+reap_background() {  # waits for $background_pid; its exit status in rc
+  wait $background_pid
+  rc=$?
+  background_pid=
+}
+
 case "$case_name" in
   threads)
     # --jobs 1, 2 and 3: byte-identical outputs (per-point summaries included).
@@ -101,10 +114,7 @@ case "$case_name" in
       rm -rf int $journal
       mpi_run 2 "$DATA/slow_arm2_200s.json" --out int > bg.txt 2>&1 &
       background_pid=$!
-      for _ in $(seq 1 1000); do
-        [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
-        sleep 0.02
-      done
+      wait_for_points $journal 1000
       if [ "$1" = group ]; then
         kill -INT -- -$background_pid
       else
@@ -115,9 +125,7 @@ case "$case_name" in
         [ -n "$worker" ] || fail "rank 1's process not found"
         kill -TERM "$worker"
       fi
-      wait $background_pid
-      rc=$?
-      background_pid=
+      reap_background
       [ $rc -ne 0 ] || fail "interrupted mpirun ($1) exited 0: $(cat bg.txt)"
       grep -q "interrupted by SIG" bg.txt || fail "rank 0 did not stop cleanly ($1): $(cat bg.txt)"
       [ ! -e int ] || fail "--out exists after the interruption ($1)"
@@ -153,14 +161,9 @@ case "$case_name" in
     "$SWEEP" "$DATA/slow_arm2.json" --jobs 1 --out res > bg.txt 2>&1 &
     background_pid=$!
     journal=.res.fbsim-sweep-journal
-    for _ in $(seq 1 600); do
-      [ -f $journal/points.jsonl ] && [ "$(wc -l < $journal/points.jsonl)" -ge 2 ] && break
-      sleep 0.02
-    done
+    wait_for_points $journal 600
     kill -INT $background_pid
-    wait $background_pid
-    rc=$?
-    background_pid=
+    reap_background
     [ $rc -eq 130 ] || fail "interrupted sweep exited $rc (expected 130): $(cat bg.txt)"
     grep -q "run the same command with --resume" bg.txt || fail "no resume hint: $(cat bg.txt)"
     [ ! -e res ] || fail "--out exists after the interruption"
@@ -182,13 +185,9 @@ case "$case_name" in
     # removes the stale staging folder, takes the lock over and finishes.
     "$SWEEP" "$DATA/slow_arm2.json" --jobs 2 --out killed > bg.txt 2>&1 &
     background_pid=$!
-    for _ in $(seq 1 600); do
-      [ -f .killed.fbsim-sweep-journal/points.jsonl ] && [ "$(wc -l < .killed.fbsim-sweep-journal/points.jsonl)" -ge 2 ] && break
-      sleep 0.02
-    done
+    wait_for_points .killed.fbsim-sweep-journal 600
     kill -KILL $background_pid
-    wait $background_pid
-    background_pid=
+    reap_background
     ls -a | grep -q "^\.killed\.fbsim-staging-" || fail "no staging folder left by the killed run: $(ls -a)"
     run "$SWEEP" "$DATA/slow_arm2.json" --jobs 1 --resume --out killed
     [ $rc -eq 0 ] || fail "--resume after SIGKILL exited $rc: $out"
