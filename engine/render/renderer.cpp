@@ -190,14 +190,14 @@ void from_json(const nlohmann::json& j, RenderStyle& style) {
 // ------------------------------------------------------------------ renderer
 // A mesh uploaded once into a GL buffer object: its (position, normal) pairs made unique,
 // interleaved, and its triangles as indices into them, in the mesh's own order (kept on
-// the CPU: the triangles that can reach a pixel are chosen per frame, selectPrimitives). The
+// the CPU: the triangles that can reach a pixel are chosen per frame, selectTriangles). The
 // vertex stage then runs once per distinct vertex instead of three times per triangle,
 // and nothing is copied from client memory per frame; the triangles, their order and
 // each vertex's numbers are the mesh's, so the rasterised image is the same.
 struct GpuMesh {
   GLuint vertices = 0;  // 6 floats per vertex: position, normal
   // The same numbers on the CPU, for the per-frame test of which triangles can reach a
-  // pixel (selectPrimitives): 3 position floats per vertex, 3 indices per triangle.
+  // pixel (selectTriangles): 3 position floats per vertex, 3 indices per triangle.
   std::vector<float> positions;
   std::vector<GLuint> indices;
   Eigen::Vector3d abs_max = Eigen::Vector3d::Zero();  // largest |coordinate| per axis
@@ -233,7 +233,7 @@ struct Renderer::Impl {
   bool has_sync = false;                 // GL_ARB_sync: glFenceSync flushes without waiting
   GLuint frame_indices = 0;              // element buffer of the frame's selected triangles
   std::vector<GLuint> frame_index_data;  // its contents, rebuilt each frame
-  std::vector<std::array<int, 4>> spans;  // scratch of selectPrimitives
+  std::vector<std::array<int, 4>> spans;  // scratch of selectTriangles
   std::vector<std::uint8_t> rgba;  // OSMesa colour buffer, 4 bytes per pixel
   int buffer_width = 0;
   int buffer_height = 0;
@@ -349,13 +349,10 @@ GpuMesh uploadMesh(const TriangleMesh& mesh) {
 // |P| |V M| applied to the mesh's largest |coordinate| (float rounding of the products
 // and the sums, ~1e-7 relative, with a factor 10 to spare; the absolute products cover
 // the cancellation of the float product P V M).
-// K = 3 (triangles); 4 would do for planar convex quads (their two triangles cover the
-// convex hull of their corners).
-template <int K>
-void selectPrimitives(const std::vector<float>& positions, const std::vector<GLuint>& indices,
-                      const Eigen::Vector3d& abs_max, const Eigen::Matrix4d& projection,
-                      const Eigen::Matrix4d& view_model, double z_near, int width, int height,
-                      std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
+void selectTriangles(const std::vector<float>& positions, const std::vector<GLuint>& indices,
+                     const Eigen::Vector3d& abs_max, const Eigen::Matrix4d& projection,
+                     const Eigen::Matrix4d& view_model, double z_near, int width, int height,
+                     std::vector<std::array<int, 4>>& spans, std::vector<GLuint>& out) {
   constexpr double kSnap = 1.0 / 64.0;  // [pixel]
   constexpr double kRelative = 2e-6;
   const std::size_t n = positions.size() / 3;
@@ -403,14 +400,15 @@ void selectPrimitives(const std::vector<float>& positions, const std::vector<GLu
   out.resize(begin + indices.size());
   GLuint* dst = out.data() + begin;
   const GLuint* idx = indices.data();
+  constexpr std::size_t K = 3;  // indices per triangle
   for (std::size_t t = 0; t + K <= indices.size(); t += K) {
     std::array<int, 4> box = spans[idx[t]];  // min L x, max H x, min L y, max H y
-    for (int k = 1; k < K; ++k) {
-      const std::array<int, 4>& sv = spans[idx[t + static_cast<std::size_t>(k)]];
+    for (std::size_t k = 1; k < K; ++k) {
+      const std::array<int, 4>& sv = spans[idx[t + k]];
       box = {std::min(box[0], sv[0]), std::max(box[1], sv[1]), std::min(box[2], sv[2]), std::max(box[3], sv[3])};
     }
     if (box[1] > box[0] && box[3] > box[2]) {
-      for (int k = 0; k < K; ++k) *dst++ = idx[t + static_cast<std::size_t>(k)];
+      for (std::size_t k = 0; k < K; ++k) *dst++ = idx[t + k];
     }
   }
   out.resize(static_cast<std::size_t>(dst - out.data()));
@@ -707,8 +705,8 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     item.gpu = &gpuMesh(item);
     item.first = impl_->frame_index_data.size();
     if (select_triangles_) {
-      selectPrimitives<3>(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
-                          camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
+      selectTriangles(item.gpu->positions, item.gpu->indices, item.gpu->abs_max, projection, view * item.model,
+                      camera.z_near, width, height, impl_->spans, impl_->frame_index_data);
     } else {
       impl_->frame_index_data.insert(impl_->frame_index_data.end(), item.gpu->indices.begin(),
                                      item.gpu->indices.end());

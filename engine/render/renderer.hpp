@@ -75,7 +75,7 @@ class Renderer {
   Image render(const std::vector<PlacedGeometry>& scene, const Camera& camera);
 
   /// Draw only the triangles that can cover a pixel centre (the default; each frame's
-  /// selection, renderer.cpp's selectPrimitives): with one sample per pixel at its centre
+  /// selection, renderer.cpp's selectTriangles): with one sample per pixel at its centre
   /// the others produce no fragment, so the image is the same with fewer triangles for the
   /// rasteriser. Off: every triangle is drawn (to check the selection against).
   void setTriangleSelection(bool on) { select_triangles_ = on; }
