@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -156,11 +157,19 @@ void loopConstraintRows(const LoopConstraint& c, LoopConstraintRow* rows) {
   }
 }
 
+namespace {
+
+void checkOptions(const LoopProjectionOptions& o) {
+  if (!(o.position_tolerance > 0.0) || o.max_iterations < 1 || !(o.max_correctable_error > 0.0))
+    throw std::invalid_argument("LoopClosure: invalid options");
+}
+
+}  // namespace
+
 LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjectionOptions options)
     : constraints_(std::move(constraints)), options_(options) {
   if (constraints_.empty()) throw std::invalid_argument("LoopClosure: no constraints");
-  if (!(options_.position_tolerance > 0.0) || options_.max_iterations < 1 || !(options_.max_correctable_error > 0.0))
-    throw std::invalid_argument("LoopClosure: invalid options");
+  checkOptions(options_);
   auto add = [&](btMultiBody* b, int link, const std::string& name) {
     if (!b) throw std::invalid_argument("LoopClosure: constraint '" + name + "' names no body");
     if (link < -1 || link >= b->getNumLinks())
@@ -885,17 +894,59 @@ Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
   return Minv;
 }
 
-void LoopClosure::solveVelocities(double dt, double erp) {
-  // The frames are those of Bullet's forward kinematics at the start of its step.
-  refreshExplicit(false, true);
-  if (all_active_) {
-    explicitJacobianInto(J_);
-  } else {
-    explicitJacobianInto(J_all_);
-    J_ = activeOf(J_all_);
+void LoopClosure::positionsInto(std::vector<double>& q) const {
+  q.clear();
+  for (const auto& body : bodies_) {
+    const btMultiBody& b = *body.body;
+    if (!b.hasFixedBase()) {
+      const btVector3& p = b.getBasePos();
+      const btQuaternion& r = b.getWorldToBaseRot();
+      q.insert(q.end(), {p.x(), p.y(), p.z(), r.x(), r.y(), r.z(), r.w()});
+    }
+    for (int l = 0; l < b.getNumLinks(); ++l)
+      if (b.getLink(l).m_dofCount == 1) q.push_back(b.getJointPos(l));
   }
-  explicitMinvJt();
-  residualInto(phi_);
+}
+
+bool LoopClosure::atFactorPositions() const {
+  if (!factor_valid_) return false;
+  positionsInto(q_scratch_);
+  // Bit for bit: the kept matrices are those of exactly these coordinates.
+  return q_scratch_.size() == factor_q_.size() &&
+         std::memcmp(q_scratch_.data(), factor_q_.data(), factor_q_.size() * sizeof(double)) == 0;
+}
+
+void LoopClosure::keepFactorisation() {
+  positionsInto(factor_q_);
+  phi_factor_ = phi_;
+  factor_valid_ = true;
+}
+
+void LoopClosure::setOptions(const LoopProjectionOptions& options) {
+  checkOptions(options);
+  options_ = options;
+  factor_valid_ = false;
+}
+
+void LoopClosure::solveVelocities(double dt, double erp) {
+  if (options_.reuse_factorization && atFactorPositions()) {
+    // project() left J, M^-1 J^T and W's factors of these very positions (and their
+    // residual); forming them again from Bullet's frames gives the same numbers.
+    phi_ = phi_factor_;
+  } else {
+    // The frames are those of Bullet's forward kinematics at the start of its step.
+    refreshExplicit(false, true);
+    if (all_active_) {
+      explicitJacobianInto(J_);
+    } else {
+      explicitJacobianInto(J_all_);
+      J_ = activeOf(J_all_);
+    }
+    explicitMinvJt();
+    residualInto(phi_);
+    explicitW();
+    explicitFactor();
+  }
   velocitiesInto(v_);
   // Target J v+ = -erp phi / dt (Bullet's Baumgarte rows, converged).
   explicitJTimes(v_, Jv_);
@@ -904,8 +955,6 @@ void LoopClosure::solveVelocities(double dt, double erp) {
   } else {
     Jv_ += (erp / dt) * activeOf(phi_);
   }
-  explicitW();
-  explicitFactor();
   explicitSolve(Jv_, lambda_);
   explicitMinvJtTimes(lambda_, dx_);
   applyVelocityStep(dx_);
@@ -938,11 +987,9 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     throw LoopClosureError(os.str());
   }
   const bool explicit_algebra = options_.algebra == LoopAlgebra::kExplicit;
-  if (explicit_algebra) {
-    refreshExplicit(true, true);
-  } else {
-    refreshInertias();
-  }
+  // J_, MinvJt_ and the factors are rewritten below: they describe the kept positions
+  // again only when the velocity step has formed them at the final ones.
+  factor_valid_ = false;
   // The algebra of either kind on J_ (the active rows: all of them unless
   // dropRedundantRows removed some), MinvJt_ and the factorisation of J M^-1 J^T.
   auto fillJacobian = [&]() { jacobianFor(J_); };
@@ -988,6 +1035,14 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     dx_ = activeOf(stacked);  // dx_ is free here: it is written after this is used
     return dx_;
   };
+  // kProjected: the velocity step's matrices are formed at the final positions, with
+  // their M^-1, and kept for the next direct solve.
+  const bool keep = explicit_algebra && options_.velocity_metric == VelocityMetric::kProjected;
+  if (explicit_algebra) {
+    refreshExplicit(true, true);
+  } else {
+    refreshInertias();
+  }
   fillJacobian();
   fillMinvJt();
   // Largest per-constraint norm of a stacked residual (the unused rows of dropped,
@@ -997,6 +1052,9 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // point are kept: the residual after one Bullet step is ~1e-4 m, so each iteration
   // shrinks it by about that factor relative to the chain's size and two iterations reach
   // rounding, without refilling the Jacobian in between. (phi_ is the start point's, above.)
+  // (Iterating on the step's start matrices instead, which the direct solve has formed,
+  // was measured: it tilts the correction by O(dt |v|) and moves the trajectories at the
+  // order of the step's own error, docs/performance.md.)
   double err = report.position_error_before;
   if (err > options_.position_tolerance) {
     factorW();
@@ -1015,9 +1073,10 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
          << report.iterations << " iterations)";
       throw LoopClosureError(os.str());
     }
-    // The velocity constraint is the one at the new positions (M^-1 stays the start
-    // point's, as the articulated inertias did: a change of O(dt^2) in the metric).
-    if (explicit_algebra) refreshExplicit(false, false);  // updateFrames ran Bullet's forward kinematics
+    // The velocity constraint is the one at the new positions. M^-1 stays the integrated
+    // point's (kIntegrated; as the articulated inertias did for kBulletRows: a change of
+    // O(dt^2) in the metric) or is the new positions' (kProjected).
+    if (explicit_algebra) refreshExplicit(false, keep);  // updateFrames ran Bullet's forward kinematics
     fillJacobian();
     fillMinvJt();
   }
@@ -1034,6 +1093,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
       velocitiesInto(v_);
       jTimes(v_, Jv_);
       report.velocity_error_after = worst(Jv_);
+      if (keep) keepFactorisation();  // phi_ is these positions' residual
     }
     return report;
   }
@@ -1054,6 +1114,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     applyVelocityStep(dx_);
     velocitiesInto(v_);
     report.velocity_error_after = worst(J_all * v_);
+    if (keep) keepFactorisation();
   }
   return report;
 }
@@ -1128,6 +1189,7 @@ std::vector<std::string> LoopClosure::dropRedundantRows(double rank_tolerance) {
   }
   all_active_ = dropped.empty();
   updateBodyRows();
+  factor_valid_ = false;  // the kept matrices have the old rows
   return dropped;
 }
 

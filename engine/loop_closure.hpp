@@ -124,6 +124,17 @@ enum class LoopAlgebra {
   kBulletRows,
 };
 
+/// The configuration whose mass matrix is the metric of project()'s velocity step.
+enum class VelocityMetric {
+  /// M at the positions Bullet's step integrated to, before the position iterations
+  /// (the default, with Bullet's solvers: docs/stewart.md's accuracy table).
+  kIntegrated,
+  /// M at the projected positions: the matrix of the next step's direct solve (World's
+  /// solver "direct", LoopClosure::solveVelocities), which then reuses the velocity
+  /// step's factorisation instead of forming its own (an O(dt^2) change of the metric).
+  kProjected,
+};
+
 struct LoopProjectionOptions {
   LoopAlgebra algebra = LoopAlgebra::kExplicit;
   double position_tolerance = 1e-13;  ///< [m] stop the Newton iteration below this residual
@@ -131,6 +142,13 @@ struct LoopProjectionOptions {
   /// Refuse a step whose residual before projection exceeds this [m]: the chain has come
   /// apart and a projection would teleport bodies rather than correct drift.
   double max_correctable_error = 1e-2;
+  /// Where project()'s velocity step takes M, the metric of the projection (kExplicit;
+  /// kBulletRows always uses the integrated positions').
+  VelocityMetric velocity_metric = VelocityMetric::kIntegrated;
+  /// kProjected: solveVelocities takes J, M^-1 J^T and the factors of J M^-1 J^T from the
+  /// last project() with velocities when the bodies have not moved since (positions
+  /// compared bit for bit): the numbers it would form itself from the same positions.
+  bool reuse_factorization = true;
 };
 
 /// What one projection did.
@@ -206,6 +224,10 @@ class LoopClosure {
   /// links' cached world frames (btMultiBody::forwardKinematics at these positions).
   /// @throws LoopClosureError when J M^-1 J^T is singular.
   void solveVelocities(double dt, double erp);
+  [[nodiscard]] const LoopProjectionOptions& options() const { return options_; }
+  /// Replaces the options (e.g. velocity_metric kProjected, which the models set when the
+  /// closure serves World's direct solve). @throws std::invalid_argument as the constructor.
+  void setOptions(const LoopProjectionOptions& options);
 
   /// kExplicit's J (numRows x n) and block-diagonal M^-1 (n x n) at the current
   /// positions (runs Bullet's forward kinematics first), for tests against jacobian()
@@ -273,6 +295,12 @@ class LoopClosure {
   void updateBodyRows();
   void jacobianFor(Eigen::MatrixXd& J);  // J of the active rows, per options_.algebra
 
+  // The stacked positions as stored by Bullet (base position and orientation of a
+  // floating body, joint coordinates), for the bit-for-bit check of factor_q_.
+  void positionsInto(std::vector<double>& q) const;
+  bool atFactorPositions() const;
+  void keepFactorisation();  // J_, MinvJt_, L_, d_, phi_ are those of the current positions
+
   double worstOf(const Eigen::VectorXd& stacked) const;  // largest per-constraint norm
   double residualError(const Eigen::VectorXd& phi) const;  // positionError() from residualInto's phi
   Eigen::VectorXd activeOf(const Eigen::VectorXd& stacked) const;
@@ -320,6 +348,13 @@ class LoopClosure {
   Eigen::MatrixXd J_, MinvJt_, W_;
   Eigen::VectorXd phi_, v_, Jv_, lambda_, dx_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  // kExplicit: the factorisation kept between calls. factor_valid_: J_, MinvJt_, L_, d_
+  // (with M^-1 of these positions, the active rows) and phi_factor_ belong to the
+  // positions factor_q_.
+  std::vector<double> factor_q_;
+  mutable std::vector<double> q_scratch_;
+  Eigen::VectorXd phi_factor_;
+  bool factor_valid_ = false;
 };
 
 }  // namespace fbsim::engine

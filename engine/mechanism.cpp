@@ -290,8 +290,13 @@ Mechanism::Mechanism(MechanismModel model, World& world, const MechanismOptions&
   if (loops_) {
     dropped_rows_ = loops_->dropRedundantRows(options_.rank_tolerance);
     // The direct solver closes the loops by their rows (the active ones).
-    if (world.config().solver == ConstraintSolverType::kDirect)
+    if (world.config().solver == ConstraintSolverType::kDirect) {
+      // The velocity projection's metric is the next solve's M: one factorisation serves both.
+      LoopProjectionOptions o = loops_->options();
+      o.velocity_metric = VelocityMetric::kProjected;
+      loops_->setOptions(o);
       world.setDirectSolve([loops = loops_, erp = world.config().erp](double dt) { loops->solveVelocities(dt, erp); });
+    }
     // Mobility: the constraints must leave each actuator a motion of its own.
     const Eigen::MatrixXd C = constraintJacobian();
     const auto rank = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(C).rank();

@@ -266,6 +266,10 @@ void StewartModel::finishConstruction(World& world, const StewartModelOptions& o
     if (options.leg_stroke_limits)
       throw ModelError("stewart: leg_stroke_limits needs a Bullet constraint solver (sequential_impulse or "
                        "mlcp_dantzig); the direct solver solves only the platform joints");
+    // The velocity projection's metric is the next solve's M: one factorisation serves both.
+    LoopProjectionOptions o = loops_->options();
+    o.velocity_metric = VelocityMetric::kProjected;
+    loops_->setOptions(o);
     world.setDirectSolve([loops = loops_, erp = world.config().erp](double dt) { loops->solveVelocities(dt, erp); });
   }
   if (options.leg_stroke_limits) {

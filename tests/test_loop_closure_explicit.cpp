@@ -24,6 +24,9 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -224,6 +227,102 @@ TEST(LoopClosureExplicit, DirectStepEqualsConvergedSequentialImpulse) {
   EXPECT_GT(scale, 0.05);
   EXPECT_LT((v[0] - v[1]).cwiseAbs().maxCoeff(), 1e-8 * scale);
   EXPECT_LT((phi[0] - phi[1]).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+// The direct solver's closure projects velocities in the metric of the projected
+// positions (kProjected) and its next solve takes the kept J, M^-1 J^T and factors instead
+// of forming them: the motion must be the same to the bit as when the solve forms its own
+// (reuse_factorization off), including after the bodies were moved between a projection
+// and the next step (the kept matrices then belong to other positions and must not be used).
+TEST(LoopClosureExplicit, DirectSolveReusesTheProjectionsFactorisationBitForBit) {
+  const auto g = stewartPreset("mathworks");
+  std::mt19937 rng(21);
+  const StewartVector6 q = randomPose(rng, 0.15, 0.15);
+  StewartVector6 qdot;
+  qdot << 0.2, -0.1, 0.15, 0.3, -0.2, 0.25;
+  WorldConfig wc;
+  wc.solver = ConstraintSolverType::kDirect;
+  wc.erp = 0.8;
+  World world_a(wc), world_b(wc);
+  StewartModel a(g, world_a), b(g, world_b);
+  ASSERT_EQ(a.loops().options().velocity_metric, VelocityMetric::kProjected);  // set for the direct solver
+  ASSERT_TRUE(a.loops().options().reuse_factorization);
+  LoopProjectionOptions off = b.loops().options();
+  off.reuse_factorization = false;
+  b.loops().setOptions(off);
+  Eigen::VectorXd kick(a.loops().numVelocities());
+  std::uniform_real_distribution<double> u(-1e-4, 1e-4);
+  for (Eigen::Index i = 0; i < kick.size(); ++i) kick(i) = u(rng);
+  double moved = 0.0;
+  for (StewartModel* m : {&a, &b}) m->setTaskState(q, qdot);
+  const Eigen::VectorXd v_start = a.loops().velocities();
+  for (int k = 0; k < 300; ++k) {
+    StewartVector6 tau;
+    for (int i = 0; i < 6; ++i) tau(i) = 3e4 * std::sin(6.0 * k * wc.dt + i);
+    for (StewartModel* m : {&a, &b}) {
+      if (k == 150) m->loops().applyPositionStep(kick);  // moved after the projection
+      m->addLegForces(tau);
+    }
+    world_a.step();
+    world_b.step();
+    for (StewartModel* m : {&a, &b}) m->loops().project(LoopProjection::kPositionsAndVelocities);
+    const Eigen::VectorXd va = a.loops().velocities(), vb = b.loops().velocities();
+    const Eigen::VectorXd pa = a.loops().residual(), pb = b.loops().residual();
+    ASSERT_EQ(0, std::memcmp(va.data(), vb.data(), sizeof(double) * static_cast<std::size_t>(va.size())))
+        << "step " << k << ": velocities differ by " << (va - vb).cwiseAbs().maxCoeff();
+    ASSERT_EQ(0, std::memcmp(pa.data(), pb.data(), sizeof(double) * static_cast<std::size_t>(pa.size())))
+        << "step " << k << ": residuals differ by " << (pa - pb).cwiseAbs().maxCoeff();
+    moved = std::max(moved, (va - v_start).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 0.05);  // the chain moved: the kept matrices changed every step
+}
+
+// kProjected and kIntegrated: the velocity step dv = -M^-1 J^T (J M^-1 J^T)^-1 J v with J
+// of the projected positions and M of the projected (kProjected) or of the integrated
+// positions (kIntegrated, before the position iterations). Each variant is checked against
+// both formulas: it must match its own metric's to rounding and miss the other's. A
+// position error of ~1e-3 m is put in before the projection so that the two metrics'
+// points are far enough apart for the formulas to differ.
+TEST(LoopClosureExplicit, VelocityStepUsesTheChosenMetric) {
+  const auto g = stewartPreset("mathworks");
+  std::mt19937 rng(5);
+  const StewartVector6 q = randomPose(rng, 0.15, 0.15);
+  StewartVector6 qdot;
+  qdot << 0.3, -0.2, 0.2, 0.4, -0.3, 0.3;
+  Eigen::VectorXd kick;
+  for (const VelocityMetric metric : {VelocityMetric::kProjected, VelocityMetric::kIntegrated}) {
+    World world{WorldConfig{}};
+    StewartModel model(g, world);
+    LoopClosure& loops = model.loops();
+    LoopProjectionOptions o = loops.options();
+    o.velocity_metric = metric;
+    loops.setOptions(o);
+    model.setTaskState(q, qdot);
+    if (kick.size() == 0) {
+      kick.resize(loops.numVelocities());
+      std::uniform_real_distribution<double> u(-2e-3, 2e-3);
+      for (Eigen::Index i = 0; i < kick.size(); ++i) kick(i) = u(rng);
+    }
+    loops.applyPositionStep(kick);
+    ASSERT_GT(loops.positionError(), 1e-4);
+    const Eigen::MatrixXd Minv_integrated = loops.explicitInverseMassMatrix();
+    const Eigen::VectorXd v0 = loops.velocities();
+    loops.project(LoopProjection::kPositionsAndVelocities);
+    const Eigen::VectorXd dv = loops.velocities() - v0;
+    const Eigen::MatrixXd J = loops.explicitJacobian();
+    const Eigen::MatrixXd Minv_projected = loops.explicitInverseMassMatrix();
+    auto predicted = [&](const Eigen::MatrixXd& Minv) -> Eigen::VectorXd {
+      const Eigen::MatrixXd MinvJt = Minv * J.transpose();
+      return -MinvJt * (J * MinvJt).ldlt().solve(J * v0);
+    };
+    const double own = (dv - predicted(metric == VelocityMetric::kProjected ? Minv_projected : Minv_integrated)).norm();
+    const double other = (dv - predicted(metric == VelocityMetric::kProjected ? Minv_integrated : Minv_projected)).norm();
+    ASSERT_GT(dv.norm(), 1e-4);  // there was something to project (8.8e-4 m/s here)
+    std::printf("metric %d: |dv| %.3e, off its own formula %.3e, off the other %.3e (relative)\n",
+                static_cast<int>(metric), dv.norm(), own / dv.norm(), other / dv.norm());
+    EXPECT_LT(own, 1e-11 * dv.norm()) << "metric " << static_cast<int>(metric);
+    EXPECT_GT(other, 1e-6 * dv.norm()) << "metric " << static_cast<int>(metric);
+  }
 }
 
 TEST(LoopClosureExplicit, DirectSolverNeedsItsSolveAndRefusesJointLimits) {

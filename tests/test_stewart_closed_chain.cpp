@@ -110,6 +110,34 @@ TEST(StewartClosedChain, ForcedMotionConvergesToTheAnalyticModelAtFirstOrder) {
   }
 }
 
+// (b) with the direct solver (World's solver "direct": the rows solved by one
+// factorisation, the velocity projection in the projected positions' metric, its
+// factorisation reused by the next solve): the same first order and the same bound on
+// the Richardson-extrapolated distance to the analytic model as the default setting.
+TEST(StewartClosedChain, DirectSolverForcedMotionConvergesToTheAnalyticModelAtFirstOrder) {
+  const auto g = stewartPreset("mathworks");
+  const double t_end = 1.0, amplitude = 2000.0;
+  const auto ref = trajectoryReference(g, g, t_end, amplitude, 5e-4);
+  ChainSetting direct = scenarioDefaultSetting();
+  direct.name = "direct";
+  direct.solver = engine::ConstraintSolverType::kDirect;
+  StewartVector6 q_final[3];
+  double e[3];
+  for (int k = 0; k < 3; ++k) {
+    q_final[k] = finalPose(g, direct, 1e-3 / (1 << k), t_end, amplitude);
+    e[k] = trajectoryPositionError(q_final[k], ref);
+  }
+  const double extrapolated = richardsonTrajectoryError(q_final[0], q_final[1], ref);
+  std::printf("(b) direct: distance at t_end: dt 1ms %.3e, 0.5ms %.3e, 0.25ms %.3e m; Richardson %.3e\n", e[0], e[1],
+              e[2], extrapolated);
+  EXPECT_LT(e[0], 3e-3);
+  EXPECT_GT(e[0] / e[1], 1.8);
+  EXPECT_LT(e[0] / e[1], 2.2);
+  EXPECT_GT(e[1] / e[2], 1.8);
+  EXPECT_LT(e[1] / e[2], 2.2);
+  EXPECT_LT(extrapolated, 1e-5);
+}
+
 // (c) Energy. Bullet's step is first order and the projection removes the velocity
 // component that leaves the manifold (an inelastic impulse, O(dt^2) per step), so
 // B(t) = E - E(0) - W drifts by O(dt): bounded by 1 % of the largest kinetic energy at
