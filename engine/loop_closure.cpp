@@ -232,6 +232,42 @@ void LoopClosure::updateBodyRows() {
     frames_[static_cast<std::size_t>(a)].rows.push_back(static_cast<int>(i));
     if (b != a) frames_[static_cast<std::size_t>(b)].rows.push_back(static_cast<int>(i));
   }
+  findStructure();
+}
+
+void LoopClosure::findStructure() {
+  // The block-arrow shape of a parallel robot's rows: one hub body with 6 coordinates (a
+  // floating platform), and every other body a leaf of 3 coordinates (a leg) touching 3
+  // rows of its own (its point joint on the hub). Another shape: the dense solve.
+  leaves_.clear();
+  hub_ = -1;
+  structured_ = false;
+  const std::size_t m = active_rows_.size();
+  if (bodies_.size() < 3) return;
+  std::size_t hub = 0;
+  for (std::size_t k = 1; k < bodies_.size(); ++k)
+    if (frames_[k].rows.size() > frames_[hub].rows.size()) hub = k;
+  if (bodies_[hub].size != 6 || frames_[hub].rows.size() != m || m <= 6) return;
+  std::vector<int> owner(m, -1);
+  std::vector<Leaf> leaves;
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    if (k == hub) continue;
+    const auto& rows = frames_[k].rows;
+    if (bodies_[k].size != 3 || rows.size() != 3) return;
+    Leaf leaf;
+    leaf.body = static_cast<int>(k);
+    for (int a = 0; a < 3; ++a) {
+      const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(a)]);
+      if (owner[r] >= 0) return;
+      owner[r] = leaf.body;
+      leaf.rows[a] = static_cast<int>(r);
+    }
+    leaves.push_back(leaf);
+  }
+  for (int o : owner)
+    if (o < 0) return;
+  leaves_ = std::move(leaves);
+  hub_ = static_cast<int>(hub);
 }
 
 int LoopClosure::stackedIndex(const btMultiBody* body, int bt_dof) const {
@@ -592,6 +628,7 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
       for (int j = 0; j < i; ++j) M(i, j) = M(j, i);
     // M^-1 by Cholesky (M = C C^T, C lower, in place of the lower triangle of a copy; M^-1
     // written over M, which is not needed afterwards).
+    if (static_cast<int>(k) == hub_) f.Mfull = f.M;  // the structured solve needs M_hub itself
     f.Minv = f.M;  // C first
     bool positive = false;
     switch (s) {
@@ -858,6 +895,82 @@ void LoopClosure::explicitMinvJtTimes(const Eigen::VectorXd& x, Eigen::VectorXd&
   }
 }
 
+void LoopClosure::formFactors() {
+  if (hub_ >= 0 && options_.structured_solve && formStructured()) return;
+  structured_ = false;
+  explicitMinvJt();
+  explicitW();
+  explicitFactor();
+}
+
+bool LoopClosure::formStructured() {
+  // W = J M^-1 J^T = D + U M_h^-1 U^T, D = blockdiag over the legs of J_l M_l^-1 J_l^T
+  // (3 x 3), U the hub's columns of J (3 x 6 per leg); Woodbury:
+  // W^-1 = D^-1 - V K^-1 V^T with V = D^-1 U and K = M_h + U^T D^-1 U (6 x 6).
+  structured_ = false;
+  const auto h = static_cast<std::size_t>(hub_);
+  const int oh = bodies_[h].offset;
+  Matrix6 K = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(frames_[h].Mfull.data());
+  for (Leaf& leaf : leaves_) {
+    const auto k = static_cast<std::size_t>(leaf.body);
+    const int o = bodies_[k].offset;
+    for (int a = 0; a < 3; ++a) {
+      for (int j = 0; j < 3; ++j) leaf.J(a, j) = J_(leaf.rows[a], o + j);
+      for (int j = 0; j < 6; ++j) leaf.U(a, j) = J_(leaf.rows[a], oh + j);
+    }
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Minv(frames_[k].Minv.data());
+    const Eigen::Matrix3d A = leaf.J * Minv;
+    const Eigen::Matrix3d D = A * leaf.J.transpose();
+    const Eigen::LLT<Eigen::Matrix3d> llt(D);
+    // A leg's rows dependent to the dense LDL^T's tolerance: that solve decides (and
+    // reports a rank-deficient W if it is one).
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::Vector3d pivots = llt.matrixLLT().diagonal().cwiseAbs2();
+    if (!(pivots.minCoeff() > 1e-12 * D.diagonal().cwiseAbs().maxCoeff())) return false;
+    leaf.Dinv = llt.solve(Eigen::Matrix3d::Identity());
+    leaf.V.noalias() = leaf.Dinv * leaf.U;
+    K.noalias() += leaf.U.transpose() * leaf.V;
+  }
+  K_llt_.compute(K);
+  if (K_llt_.info() != Eigen::Success) return false;
+  structured_ = true;
+  return true;
+}
+
+void LoopClosure::solveFactors(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  if (!structured_) return explicitSolve(b, x);
+  x.resize(J_.rows());
+  // y = D^-1 b per leg, z = U^T y, w = K^-1 z, x = y - V w.
+  Eigen::Matrix<double, 6, 1> z = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const Leaf& leaf : leaves_) {
+    const Eigen::Vector3d bl(b(leaf.rows[0]), b(leaf.rows[1]), b(leaf.rows[2]));
+    leaf.y.noalias() = leaf.Dinv * bl;
+    z.noalias() += leaf.U.transpose() * leaf.y;
+  }
+  const Eigen::Matrix<double, 6, 1> w = K_llt_.solve(z);
+  for (const Leaf& leaf : leaves_) {
+    const Eigen::Vector3d xl = leaf.y - leaf.V * w;
+    for (int a = 0; a < 3; ++a) x(leaf.rows[a]) = xl(a);
+  }
+}
+
+void LoopClosure::impulseFromFactors(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  if (!structured_) return explicitMinvJtTimes(x, out);
+  // out = -M^-1 J^T x body by body: a leg's J_l^T x_l, the hub's sum of U^T x_l.
+  out.resize(n_);
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const Leaf& leaf : leaves_) {
+    const auto k = static_cast<std::size_t>(leaf.body);
+    const Eigen::Vector3d xl(x(leaf.rows[0]), x(leaf.rows[1]), x(leaf.rows[2]));
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Minv(frames_[k].Minv.data());
+    out.segment<3>(bodies_[k].offset).noalias() = -(Minv * (leaf.J.transpose() * xl));
+    g.noalias() += leaf.U.transpose() * xl;
+  }
+  const auto h = static_cast<std::size_t>(hub_);
+  const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Minv_h(frames_[h].Minv.data());
+  out.segment<6>(bodies_[h].offset).noalias() = -(Minv_h * g);
+}
+
 void LoopClosure::jacobianFor(Eigen::MatrixXd& J) {
   if (options_.algebra == LoopAlgebra::kExplicit) {
     if (all_active_) {
@@ -942,10 +1055,8 @@ void LoopClosure::solveVelocities(double dt, double erp) {
       explicitJacobianInto(J_all_);
       J_ = activeOf(J_all_);
     }
-    explicitMinvJt();
     residualInto(phi_);
-    explicitW();
-    explicitFactor();
+    formFactors();
   }
   velocitiesInto(v_);
   // Target J v+ = -erp phi / dt (Bullet's Baumgarte rows, converged).
@@ -955,8 +1066,8 @@ void LoopClosure::solveVelocities(double dt, double erp) {
   } else {
     Jv_ += (erp / dt) * activeOf(phi_);
   }
-  explicitSolve(Jv_, lambda_);
-  explicitMinvJtTimes(lambda_, dx_);
+  solveFactors(Jv_, lambda_);
+  impulseFromFactors(lambda_, dx_);
   applyVelocityStep(dx_);
 }
 
@@ -993,17 +1104,13 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // The algebra of either kind on J_ (the active rows: all of them unless
   // dropRedundantRows removed some), MinvJt_ and the factorisation of J M^-1 J^T.
   auto fillJacobian = [&]() { jacobianFor(J_); };
+  // (kExplicit: M^-1 J^T, where the dense path needs it, is formed with the factors.)
   auto fillMinvJt = [&]() {
-    if (explicit_algebra) {
-      explicitMinvJt();
-    } else {
-      inverseMassTimesJacobianTInto(J_, MinvJt_);
-    }
+    if (!explicit_algebra) inverseMassTimesJacobianTInto(J_, MinvJt_);
   };
   auto factorW = [&]() {
     if (explicit_algebra) {
-      explicitW();
-      explicitFactor();
+      formFactors();
     } else {
       W_.noalias() = J_ * MinvJt_;
       factor(W_);
@@ -1011,14 +1118,14 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   };
   auto solveW = [&](const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
     if (explicit_algebra) {
-      explicitSolve(rhs, x);
+      solveFactors(rhs, x);
     } else {
       x = ldlt_.solve(rhs);
     }
   };
   auto impulseStep = [&](const Eigen::VectorXd& x, Eigen::VectorXd& out) {  // out = -M^-1 J^T x
     if (explicit_algebra) {
-      explicitMinvJtTimes(x, out);
+      impulseFromFactors(x, out);
     } else {
       out.noalias() = -MinvJt_ * x;
     }

@@ -149,6 +149,13 @@ struct LoopProjectionOptions {
   /// last project() with velocities when the bodies have not moved since (positions
   /// compared bit for bit): the numbers it would form itself from the same positions.
   bool reuse_factorization = true;
+  /// kExplicit: when the rows have the block-arrow structure of a parallel robot (one
+  /// hub body, e.g. the platform, and every other body touching rows of its own only,
+  /// each row touched by exactly one of them), J M^-1 J^T = D + U M_hub^-1 U^T is solved
+  /// through its small blocks (Woodbury: the leaves' blocks D and one hub-sized matrix)
+  /// instead of one dense factorisation; the same solution to rounding. Off, or without
+  /// the structure, or when a leaf's block is singular: the dense LDL^T.
+  bool structured_solve = true;
 };
 
 /// What one projection did.
@@ -225,6 +232,11 @@ class LoopClosure {
   /// @throws LoopClosureError when J M^-1 J^T is singular.
   void solveVelocities(double dt, double erp);
   [[nodiscard]] const LoopProjectionOptions& options() const { return options_; }
+  /// The rows have the block-arrow shape the structured solve handles (a hub of 6
+  /// coordinates, legs of 3 coordinates and 3 rows each), and the last factorisation
+  /// used it (LoopProjectionOptions::structured_solve).
+  [[nodiscard]] bool hasBlockArrowRows() const { return hub_ >= 0; }
+  [[nodiscard]] bool lastSolveStructured() const { return structured_; }
   /// Replaces the options (e.g. velocity_metric kProjected, which the models set when the
   /// closure serves World's direct solve). @throws std::invalid_argument as the constructor.
   void setOptions(const LoopProjectionOptions& options);
@@ -291,6 +303,13 @@ class LoopClosure {
   void explicitFactor();                                                // W_ = L diag(d) L^T
   void explicitSolve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;  // W_ x = b
   void explicitJTimes(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;       // out = J_ v
+  // The factorisation of J_ M^-1 J_^T, structured where the rows allow (structured_) or
+  // dense (MinvJt_, L_, d_), and its uses: x = W^-1 b, out = -M^-1 J_^T x.
+  void formFactors();
+  bool formStructured();  // false: a leg's block is singular (the dense path then)
+  void solveFactors(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  void impulseFromFactors(const Eigen::VectorXd& x, Eigen::VectorXd& out) const;
+  void findStructure();  // hub_ and leaves_ from the active rows
   void explicitMinvJtTimes(const Eigen::VectorXd& x, Eigen::VectorXd& out) const;  // out = -MinvJt_ x
   void updateBodyRows();
   void jacobianFor(Eigen::MatrixXd& J);  // J of the active rows, per options_.algebra
@@ -341,6 +360,8 @@ class LoopClosure {
     std::vector<Eigen::Vector3d> Iw;              // I_W jw, scratch
     std::vector<int> rows;
     std::vector<double> Jb, Ab;  // J's block of these rows and columns, and Jb M^-1 (row-major)
+    // The structured solve's hub: M before its inversion (row-major).
+    std::vector<double> Mfull;
   };
   std::vector<BodyFrames> frames_;
   Eigen::MatrixXd J_all_;
@@ -355,6 +376,22 @@ class LoopClosure {
   mutable std::vector<double> q_scratch_;
   Eigen::VectorXd phi_factor_;
   bool factor_valid_ = false;
+  // Block-arrow structure (findStructure): the hub body (6 coordinates) or -1, and its
+  // legs (3 coordinates, 3 rows each) with their blocks of the structured solve.
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  struct Leaf {
+    int body = 0;
+    int rows[3] = {0, 0, 0};                 // active rows, ascending
+    Eigen::Matrix3d J = Eigen::Matrix3d::Zero();     // J's leg block
+    Eigen::Matrix3d Dinv = Eigen::Matrix3d::Zero();  // (J M_l^-1 J^T)^-1
+    Eigen::Matrix<double, 3, 6> U = Eigen::Matrix<double, 3, 6>::Zero();  // J's hub block of these rows
+    Eigen::Matrix<double, 3, 6> V = Eigen::Matrix<double, 3, 6>::Zero();  // Dinv U
+    mutable Eigen::Vector3d y = Eigen::Vector3d::Zero();                   // solveFactors' scratch
+  };
+  int hub_ = -1;
+  std::vector<Leaf> leaves_;
+  bool structured_ = false;  // the current factors are the structured ones
+  Eigen::LLT<Matrix6> K_llt_;  // K = M_hub + sum over the legs of U^T V
 };
 
 }  // namespace fbsim::engine

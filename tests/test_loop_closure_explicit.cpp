@@ -325,6 +325,78 @@ TEST(LoopClosureExplicit, VelocityStepUsesTheChosenMetric) {
   }
 }
 
+// The structured (Woodbury) solve of J M^-1 J^T against the dense LDL^T, on the same
+// states: projections of positions and velocities from loops opened by ~1e-3 m at random
+// poses and rates, and direct-solver steps; the same results to rounding (1e-12 relative
+// for one projection; 1e-9 after 300 steps, where rounding differences grow with the
+// motion). The SDF mechanisms without the shape (a delta's legs have more coordinates,
+// the planar linkages share no hub) keep the dense solve.
+TEST(LoopClosureExplicit, StructuredSolveAgreesWithTheDenseOne) {
+  const auto g = stewartPreset("mathworks");
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const StewartVector6 q = randomPose(rng, 0.2, 0.2);
+    StewartVector6 qdot;
+    for (int i = 0; i < 6; ++i) qdot(i) = 0.5 * u(rng) / 1e-3;
+    World world_a{WorldConfig{}}, world_b{WorldConfig{}};
+    StewartModel a(g, world_a), b(g, world_b);
+    ASSERT_TRUE(a.loops().hasBlockArrowRows());
+    LoopProjectionOptions dense = b.loops().options();
+    dense.structured_solve = false;
+    b.loops().setOptions(dense);
+    Eigen::VectorXd kick(a.loops().numVelocities());
+    for (Eigen::Index i = 0; i < kick.size(); ++i) kick(i) = u(rng);
+    for (StewartModel* m : {&a, &b}) {
+      m->setTaskState(q, qdot);
+      m->loops().applyPositionStep(kick);
+      m->loops().project(LoopProjection::kPositionsAndVelocities);
+    }
+    ASSERT_TRUE(a.loops().lastSolveStructured());
+    ASSERT_FALSE(b.loops().lastSolveStructured());
+    const auto ta = a.measureTask(), tb = b.measureTask();
+    const Eigen::VectorXd va = a.loops().velocities(), vb = b.loops().velocities();
+    EXPECT_LT((ta.q - tb.q).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + ta.q.cwiseAbs().maxCoeff())) << "trial " << trial;
+    EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), 1e-12 * va.cwiseAbs().maxCoeff()) << "trial " << trial;
+    EXPECT_LT(a.loops().positionError(), 1e-12);
+    EXPECT_LT(a.loops().velocityError(), 1e-11 * va.cwiseAbs().maxCoeff());
+  }
+  // Direct-solver steps (the solve and the projections all structured, or all dense).
+  WorldConfig wc;
+  wc.solver = ConstraintSolverType::kDirect;
+  wc.erp = 0.8;
+  World world_a(wc), world_b(wc);
+  StewartModel a(g, world_a), b(g, world_b);
+  LoopProjectionOptions dense = b.loops().options();
+  dense.structured_solve = false;
+  b.loops().setOptions(dense);
+  StewartVector6 qdot;
+  qdot << 0.2, -0.1, 0.15, 0.3, -0.2, 0.25;
+  for (StewartModel* m : {&a, &b}) m->setTaskState(StewartVector6::Zero(), qdot);
+  for (int k = 0; k < 300; ++k) {
+    StewartVector6 tau;
+    for (int i = 0; i < 6; ++i) tau(i) = 3e4 * std::sin(6.0 * k * wc.dt + i);
+    for (StewartModel* m : {&a, &b}) m->addLegForces(tau);
+    world_a.step();
+    world_b.step();
+    for (StewartModel* m : {&a, &b}) m->loops().project(LoopProjection::kPositionsAndVelocities);
+  }
+  ASSERT_TRUE(a.loops().lastSolveStructured());
+  const auto ta = a.measureTask(), tb = b.measureTask();
+  EXPECT_LT((ta.q - tb.q).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + ta.q.cwiseAbs().maxCoeff()));
+  EXPECT_LT((ta.qdot - tb.qdot).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + ta.qdot.cwiseAbs().maxCoeff()));
+  EXPECT_GT((ta.qdot - qdot).cwiseAbs().maxCoeff(), 0.05);  // the platform moved
+  const std::string assets = FBSIM_ASSETS_DIR;
+  for (const std::string file : {"delta/delta.sdf", "four_bar/four_bar.sdf", "five_bar/five_bar.sdf"}) {
+    World world(WorldConfig{});
+    Mechanism mech(parseSdfFile(assets + "/" + file), world);
+    EXPECT_FALSE(mech.loops().hasBlockArrowRows()) << file;
+  }
+  World world(WorldConfig{});
+  Mechanism stewart_sdf(parseSdfFile(assets + "/stewart/mathworks.sdf"), world);
+  EXPECT_TRUE(stewart_sdf.loops().hasBlockArrowRows());
+}
+
 TEST(LoopClosureExplicit, DirectSolverNeedsItsSolveAndRefusesJointLimits) {
   EXPECT_EQ(parseConstraintSolver("direct"), ConstraintSolverType::kDirect);
   EXPECT_EQ(toString(ConstraintSolverType::kDirect), "direct");
