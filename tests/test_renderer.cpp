@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -243,6 +245,116 @@ TEST(Renderer, TriangleSelectionChangesNoPixel) {
     for (std::size_t i = 0; i < a.rgb.size(); ++i) differing += a.rgb[i] != b.rgb[i] ? 1 : 0;
     EXPECT_EQ(differing, 0U) << "round " << round;
   }
+}
+
+// Distance in output pixels from the centre of output pixel (x, row) to the nearest
+// projected line of the ground's checker (the cell edges and the outer boundary), in the
+// GL window frame of the output image (y up; the supersampled buffer scaled back). Each
+// line is clipped to the near plane in clip space before the division by w.
+double distanceToGroundLines(const RenderStyle& style, const Camera& camera, double x, double row) {
+  const Eigen::Matrix4d M = computeProjection(camera) * computeX_CW(camera).matrix();
+  const double e = style.ground_half_extent, z = style.ground_z;
+  const int n = static_cast<int>(std::ceil(2.0 * e / style.ground_cell - 1e-9));
+  const Eigen::Vector2d p(x + 0.5, camera.height - row - 0.5);
+  double best = std::numeric_limits<double>::infinity();
+  auto segment = [&](const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W) {
+    Eigen::Vector4d a = M * a_W.homogeneous(), b = M * b_W.homogeneous();
+    // Keep the part with z_clip >= -w_clip (in front of the near plane).
+    const double da = a.z() + a.w(), db = b.z() + b.w();
+    if (da < 0.0 && db < 0.0) return;
+    if (da < 0.0) a = a + (b - a) * (da / (da - db));
+    if (db < 0.0) b = b + (a - b) * (db / (db - da));
+    auto window = [&camera](const Eigen::Vector4d& c) {
+      return Eigen::Vector2d((c.x() / c.w() + 1.0) * 0.5 * camera.width, (c.y() / c.w() + 1.0) * 0.5 * camera.height);
+    };
+    const Eigen::Vector2d wa = window(a), wb = window(b);
+    const Eigen::Vector2d d = wb - wa;
+    const double t = d.squaredNorm() > 0.0 ? std::clamp((p - wa).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (wa + t * d - p).norm());
+  };
+  for (int i = 0; i <= n; ++i) {
+    const double c = std::min(e, -e + i * style.ground_cell);
+    segment({c, -e, z}, {c, e, z});
+    segment({-e, c, z}, {e, c, z});
+  }
+  return best;
+}
+
+TEST(Renderer, TexturedGroundDiffersFromTheCellsOnlyAtCellEdges) {
+  // The ground as one textured quad against its cells drawn one by one: lit and flat,
+  // supersampled 1-3, several cameras (high, low and grazing, near the ground and across
+  // its edge), other cell sizes, an extent that is not a whole number of cells, another
+  // height; items above the ground (none touching it, so no depth ties), one translucent.
+  // Property: a pixel differs only if its centre lies within 0.75 output pixel of a
+  // projected cell edge (where texture-coordinate rounding and edge rasterisation can
+  // disagree), every other pixel is byte-identical, and few pixels differ at all.
+  const Geometry box = makeGeometry(Box{{0.4, 0.3, 0.5}}, {0.8, 0.3, 0.2, 1.0});
+  const Geometry ball = makeGeometry(Sphere{0.2}, {0.2, 0.5, 0.9, 1.0});
+  const Geometry glass = makeGeometry(Sphere{0.3}, {0.1, 0.8, 0.3, 0.45});
+  const std::vector<PlacedGeometry> scene{place(box, {0.3, -0.2, 0.4}), place(ball, {-0.6, 0.5, 0.5}),
+                                          place(glass, {0.2, 0.9, 0.45})};
+  struct Case {
+    Eigen::Vector3d eye, target;
+    bool lighting;
+    int supersampling;
+    double cell, half_extent, z;
+  };
+  const Case cases[] = {
+      {{2.5, -3.0, 1.8}, {0.0, 0.0, 0.5}, true, 1, 0.25, 4.0, 0.0},   // the default camera
+      {{4.0, -4.5, 2.6}, {0.0, -0.8, 0.6}, false, 1, 0.25, 4.0, 0.0},  // the bench's, flat
+      {{0.3, -0.4, 6.0}, {0.0, 0.0, 0.0}, true, 2, 0.25, 4.0, 0.0},   // from above
+      {{5.0, 1.0, 0.15}, {0.0, 0.0, 0.1}, true, 1, 0.25, 4.0, 0.0},   // grazing, far cells tiny
+      {{-1.5, 2.0, 0.6}, {1.0, -1.0, 0.0}, false, 3, 0.3, 2.0, 0.0},  // 13.3 cells, flat, x3
+      {{3.0, 3.0, 1.2}, {0.0, 0.0, -0.1}, true, 3, 0.5, 3.0, -0.2},   // lower ground, x3
+      {{1.0, -0.5, 0.4}, {-3.0, 2.0, 0.0}, true, 2, 0.1, 4.0, 0.0},   // 80 x 80 cells, near
+  };
+  std::size_t compared = 0;
+  for (std::size_t c = 0; c < std::size(cases); ++c) {
+    const Case& k = cases[c];
+    RenderStyle style;
+    style.lighting = k.lighting;
+    style.supersampling = k.supersampling;
+    style.ground_cell = k.cell;
+    style.ground_half_extent = k.half_extent;
+    style.ground_z = k.z;
+    Camera camera;
+    camera.p_WC = k.eye;
+    camera.p_WT = k.target;
+    camera.width = 320;
+    camera.height = 240;
+    Renderer textured(style), cells(style);
+    cells.setTexturedGround(false);
+    ASSERT_TRUE(textured.texturedGround());
+    (void)textured.render(scene, camera);  // the second frame uses the probed texels
+    const Image a = textured.render(scene, camera);
+    const Image b = cells.render(scene, camera);
+    ASSERT_EQ(a.rgb.size(), b.rgb.size());
+    style.ground = false;
+    Renderer bare(style);
+    const Image none = bare.render(scene, camera);
+    std::size_t differing = 0, far_differing = 0, ground = 0;
+    for (int y = 0; y < a.height; ++y) {
+      for (int x = 0; x < a.width; ++x) {
+        const std::uint8_t *pa = a.pixel(x, y), *pb = b.pixel(x, y), *pn = none.pixel(x, y);
+        ground += (pb[0] != pn[0] || pb[1] != pn[1] || pb[2] != pn[2]) ? 1 : 0;
+        if (pa[0] == pb[0] && pa[1] == pb[1] && pa[2] == pb[2]) continue;
+        ++differing;
+        const double d = distanceToGroundLines(style, camera, x, y);
+        if (d > 0.75) {
+          ++far_differing;
+          ADD_FAILURE() << "case " << c << ": pixel (" << x << ", " << y << ") differs " << d
+                        << " px from the nearest cell edge: " << int{pa[0]} << " " << int{pa[1]} << " " << int{pa[2]}
+                        << " against " << int{pb[0]} << " " << int{pb[1]} << " " << int{pb[2]};
+          if (far_differing > 5) return;
+        }
+      }
+    }
+    const std::size_t pixels = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
+    EXPECT_GT(ground, pixels / 8) << "case " << c << ": the ground should cover an eighth of the image";
+    EXPECT_LE(differing, pixels / 1000) << "case " << c << ": more than 0.1 % of the pixels differ";
+    compared += ground;
+  }
+  EXPECT_GT(compared, 100000U);
 }
 
 TEST(Renderer, LightingGivesVisibleFacesOfABoxDifferentShades) {

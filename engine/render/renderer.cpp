@@ -210,6 +210,20 @@ struct GpuGround {
   GLsizei vertex_count = 0;
 };
 
+// The ground as one quad textured with a 2 x 2 checker (drawGroundTextured): its texels
+// are the 8-bit colours the cells' quads would get, read back from two probe pixels drawn
+// with the cells' own state (probeGroundColours) whenever the modelview changes.
+struct TexturedGround {
+  bool tried = false;     // set up once; `usable` false: GL refused, the cells are drawn
+  bool usable = false;
+  GLuint texture = 0;     // 2 x 2 RGBA, GL_NEAREST, GL_REPEAT
+  GLuint quad = 0;        // 4 corners: 3 position floats, 2 texture-coordinate floats
+  GLuint probe = 0;       // the two probe quads (position and colour, as the cells)
+  bool probed = false;
+  std::array<GLfloat, 16> probed_view{};   // the modelview (as GL got it) of the texels
+  std::array<std::uint8_t, 8> texels{};    // colour A, colour B, RGBA each
+};
+
 namespace {
 Eigen::Vector3d largestAbsCoordinates(const std::vector<float>& positions) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
@@ -230,6 +244,7 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const TriangleMesh>> gpu_owned;
   GpuGround ground;
   bool ground_built = false;
+  TexturedGround textured;
   bool has_sync = false;                 // GL_ARB_sync: glFenceSync flushes without waiting
   GLuint frame_indices = 0;              // element buffer of the frame's selected triangles
   std::vector<GLuint> frame_index_data;  // its contents, rebuilt each frame
@@ -503,6 +518,122 @@ void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
   glDisable(GL_POLYGON_OFFSET_FILL);
 }
 
+// The textured ground's GL objects: the 2 x 2 checker texture, the quad over [-e, e]^2
+// with texture coordinates (x + e) / (2 cell), (y + e) / (2 cell) (one texel a cell, so
+// texel (i mod 2, k mod 2) is drawn in cell (i, k)), and the probe's vertex buffer.
+// `usable` stays false if GL reports an error (e.g. no texture support): the cells are
+// drawn then.
+void setupTexturedGround(const RenderStyle& style, TexturedGround& t) {
+  t.tried = true;
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (max_size < 2) return;
+  glGenTextures(1, &t.texture);
+  glBindTexture(GL_TEXTURE_2D, t.texture);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  const std::array<std::uint8_t, 16> zero{};
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 2, 2, 0, GL_RGBA, GL_UNSIGNED_BYTE, zero.data());
+  glBindTexture(GL_TEXTURE_2D, 0);
+  const auto e = static_cast<float>(style.ground_half_extent);
+  const auto z = static_cast<float>(style.ground_z);
+  const auto uv = static_cast<float>(style.ground_half_extent / style.ground_cell);  // (e + e) / (2 cell)
+  const std::array<float, 20> quad{-e, -e, z, 0.0F, 0.0F, e, -e, z, uv, 0.0F, e, e, z, uv, uv, -e, e, z, 0.0F, uv};
+  glGenBuffers(1, &t.quad);
+  glBindBuffer(GL_ARRAY_BUFFER, t.quad);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(quad)), quad.data(), GL_STATIC_DRAW);
+  glGenBuffers(1, &t.probe);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  t.usable = glGetError() == GL_NO_ERROR;
+}
+
+// The 8-bit colours of the ground's two cell colours as the cells' quads get them with
+// this modelview (`view`, loaded) and the lights set up: lit, the colour of a flat face
+// depends only on its normal in the eye frame (directional lights, no local viewer), so
+// it is one colour per cell colour over the whole plane. Drawn as two quads covering the
+// centres of window pixels (0, 0) and (1, 0), with the cells' state (the normal, the
+// colour array, the vertex buffer, GL_QUADS) and an identity projection, and read back;
+// before the frame's clear. The vertices are V^-1 applied to the wanted clip
+// coordinates, so V takes them there. Returns false if GL reported an error.
+bool probeGroundColours(const RenderStyle& style, const Eigen::Matrix4d& view, int width, int height,
+                        TexturedGround& t) {
+  const Eigen::Matrix4d inverse = view.inverse();
+  std::array<float, 8 * 7> data{};
+  std::size_t n = 0;
+  for (int k = 0; k < 2; ++k) {
+    const Rgba& c = k == 0 ? style.ground_rgba_a : style.ground_rgba_b;
+    const double x0 = 2.0 * (k + 0.25) / width - 1.0, x1 = 2.0 * (k + 0.75) / width - 1.0;
+    const double y0 = 2.0 * 0.25 / height - 1.0, y1 = 2.0 * 0.75 / height - 1.0;
+    for (const auto& [x, y] : {std::pair{x0, y0}, std::pair{x1, y0}, std::pair{x1, y1}, std::pair{x0, y1}}) {
+      const Eigen::Vector4d p = inverse * Eigen::Vector4d(x, y, 0.0, 1.0);
+      for (const double v : {p.x() / p.w(), p.y() / p.w(), p.z() / p.w(), c[0], c[1], c[2], 1.0}) {
+        data[n++] = static_cast<float>(v);
+      }
+    }
+  }
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glMatrixMode(GL_MODELVIEW);
+  loadMatrix(view);
+  glDisable(GL_DEPTH_TEST);
+  glNormal3d(0.0, 0.0, 1.0);
+  glBindBuffer(GL_ARRAY_BUFFER, t.probe);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(data)), data.data(), GL_STREAM_DRAW);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
+  glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
+  glDrawArrays(GL_QUADS, 0, 8);
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, 2, 1, GL_RGBA, GL_UNSIGNED_BYTE, t.texels.data());
+  glEnable(GL_DEPTH_TEST);
+  const std::array<std::uint8_t, 16> checker = [&t] {
+    std::array<std::uint8_t, 16> c{};
+    for (int texel = 0; texel < 4; ++texel) {
+      const int colour = (texel == 0 || texel == 3) ? 0 : 1;  // (0, 0) and (1, 1): A
+      for (int ch = 0; ch < 4; ++ch) c[4 * texel + ch] = t.texels[4 * colour + ch];
+    }
+    return c;
+  }();
+  glBindTexture(GL_TEXTURE_2D, t.texture);
+  glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 2, 2, GL_RGBA, GL_UNSIGNED_BYTE, checker.data());
+  glBindTexture(GL_TEXTURE_2D, 0);
+  return glGetError() == GL_NO_ERROR;
+}
+
+// The ground as one textured quad: unlit, the texel replacing the colour (the probed
+// 8-bit colours go to the colour buffer unchanged), with the cells' polygon offset.
+void drawGroundTextured(const TexturedGround& t, const Eigen::Matrix4d& view, bool lighting) {
+  loadMatrix(view);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.0F, 1.0F);
+  glDisable(GL_LIGHTING);
+  glEnable(GL_TEXTURE_2D);
+  glBindTexture(GL_TEXTURE_2D, t.texture);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
+  glBindBuffer(GL_ARRAY_BUFFER, t.quad);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+  glVertexPointer(3, GL_FLOAT, 5 * sizeof(float), nullptr);
+  glTexCoordPointer(2, GL_FLOAT, 5 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT
+  glDrawArrays(GL_QUADS, 0, 4);
+  glDisableClientState(GL_TEXTURE_COORD_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glDisable(GL_TEXTURE_2D);
+  if (lighting) glEnable(GL_LIGHTING);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+}
+
 // Averages S x S blocks of the RGBA buffer (row 0 at the top) into the RGB image; S is
 // a template argument so that the rounded division is by a constant (the same integers).
 template <int S>
@@ -657,10 +788,6 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   }
 
   glViewport(0, 0, width, height);
-  glClearColor(static_cast<GLfloat>(style_.background[0]), static_cast<GLfloat>(style_.background[1]),
-               static_cast<GLfloat>(style_.background[2]), 1.0F);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_CULL_FACE);  // files from elsewhere may have inconsistent winding
@@ -668,12 +795,38 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   glShadeModel(GL_SMOOTH);
   glEnable(GL_NORMALIZE);  // non-uniform scales (cylinders, meshes) need renormalised normals
 
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  setupLights(style_.lighting);
+  const Eigen::Matrix4d view = computeX_CW(camera).matrix();
+
+  // The textured ground's colours, probed (into the buffer, before the clear) when the
+  // modelview GL gets differs from the last probe's (lit) or on the first frame (flat).
+  bool textured_ground = false;
+  if (style_.ground && textured_ground_) {
+    TexturedGround& t = impl_->textured;
+    if (!t.tried) setupTexturedGround(style_, t);
+    if (t.usable) {
+      std::array<GLfloat, 16> gl_view{};
+      for (std::size_t i = 0; i < 16; ++i) gl_view[i] = static_cast<GLfloat>(view.data()[i]);
+      if (!t.probed || (style_.lighting && gl_view != t.probed_view)) {
+        t.probed = probeGroundColours(style_, view, width, height, t);
+        t.probed_view = gl_view;
+        t.usable = t.probed;
+      }
+      textured_ground = t.usable;
+    }
+  }
+
+  glClearColor(static_cast<GLfloat>(style_.background[0]), static_cast<GLfloat>(style_.background[1]),
+               static_cast<GLfloat>(style_.background[2]), 1.0F);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
   glMatrixMode(GL_PROJECTION);
   const Eigen::Matrix4d projection = computeProjection(camera);
   loadMatrix(projection);
   glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  setupLights(style_.lighting);
 
   // Buffer objects of the meshes not drawn before (the context is current from here on).
   auto gpuMesh = [this](const Item& item) -> const GpuMesh& {
@@ -683,13 +836,16 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
     return impl_->gpu_meshes.emplace(item.draw.mesh, uploadMesh(*item.draw.mesh)).first->second;
   };
 
-  const Eigen::Matrix4d view = computeX_CW(camera).matrix();
-  if (style_.ground) {
+  if (textured_ground) {
+    drawGroundTextured(impl_->textured, view, style_.lighting);
+  } else if (style_.ground) {
     if (!impl_->ground_built) {
       impl_->ground = uploadGround(style_);
       impl_->ground_built = true;
     }
     drawGround(impl_->ground, view);
+  }
+  if (style_.ground) {
     // Hands the ground to llvmpipe's rasteriser threads now, so that they fill it while
     // this thread transforms and bins the items (a fence flushes without waiting;
     // glFlush would wait, since OSMesa copies the colour buffer out on a flush). The

@@ -81,6 +81,15 @@ class Renderer {
   void setTriangleSelection(bool on) { select_triangles_ = on; }
   [[nodiscard]] bool triangleSelection() const { return select_triangles_; }
 
+  /// Draw the ground checker as one quad with a 2 x 2 texture of the cells' colours (the
+  /// default; renderer.cpp's drawGroundTextured) instead of one quad per cell (off, and
+  /// the fallback when GL refuses the texture). The texels are the 8-bit colours the
+  /// cells get, read back from two probe pixels, so the ground's pixels are the same but
+  /// where a pixel centre lies within rounding of a cell edge or the ground's depth ties
+  /// with an item's (docs/performance.md, "Rendering").
+  void setTexturedGround(bool on) { textured_ground_ = on; }
+  [[nodiscard]] bool texturedGround() const { return textured_ground_; }
+
   [[nodiscard]] const RenderStats& stats() const { return stats_; }
   void resetStats() { stats_ = RenderStats{}; }
   [[nodiscard]] const RenderStyle& style() const { return style_; }
@@ -96,6 +105,7 @@ class Renderer {
   MeshCache meshes_;
   std::string gl_renderer_;
   bool select_triangles_ = true;
+  bool textured_ground_ = true;
 };
 
 }  // namespace fbsim::engine
