@@ -106,9 +106,10 @@ struct BenchScene {
   }
 };
 
-void renderScene(benchmark::State& state, RenderStyle style) {
+void renderScene(benchmark::State& state, RenderStyle style, bool textured_ground = true) {
   const BenchScene scene;
   fbsim::engine::Renderer renderer(style);
+  renderer.setTexturedGround(textured_ground);
   (void)renderer.render(scene.placed, scene.camera);  // load and cache the meshes outside the timing
   renderer.resetStats();
   for (auto _ : state) {
@@ -123,6 +124,11 @@ void renderScene(benchmark::State& state, RenderStyle style) {
 
 void BM_Render640x480(benchmark::State& state) { renderScene(state, RenderStyle{}); }
 BENCHMARK(BM_Render640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The ground as its 1024 cell quads (Renderer::setTexturedGround(false)), to compare with
+// the textured quad in the same run.
+void BM_Render640x480CellGround(benchmark::State& state) { renderScene(state, RenderStyle{}, false); }
+BENCHMARK(BM_Render640x480CellGround)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Render640x480NoGround(benchmark::State& state) {
   RenderStyle style;

@@ -854,8 +854,8 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
   }
 
   // The triangles of every item that can reach a pixel, in one element buffer. (The
-  // ground's quads are all drawn: selecting them, 784 of the bench scene's 1024, did not
-  // pay.)
+  // ground's cell quads, when drawn, are all drawn: selecting them, 784 of the bench
+  // scene's 1024, did not pay.)
   impl_->frame_index_data.clear();
   for (Item& item : items) {
     item.gpu = &gpuMesh(item);
