@@ -355,6 +355,36 @@ TEST(Renderer, TexturedGroundDiffersFromTheCellsOnlyAtCellEdges) {
     compared += ground;
   }
   EXPECT_GT(compared, 100000U);
+
+  // Images of one to six pixels (the probe needs two pixels: a 1 x 1 image draws the
+  // cells), looking at the middle of an A cell (16, 16) and of a B cell (17, 16) through a
+  // 0.5 deg field of view (a pixel ~2-4 cm of the 25 cm cell): the same property, pixel by
+  // pixel, so every pixel the same.
+  for (const auto& [w, h] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{1, 2}, std::pair{3, 2}}) {
+    for (const int variant : {0, 1, 2, 3}) {
+      RenderStyle style;
+      style.lighting = variant < 2;
+      Camera camera;
+      camera.p_WT = {variant % 2 == 0 ? 0.125 : 0.375, 0.125, 0.0};
+      camera.fov_y_deg = 0.5;
+      camera.width = w;
+      camera.height = h;
+      Renderer textured(style), cells(style);
+      cells.setTexturedGround(false);
+      (void)textured.render({}, camera);
+      const Image a = textured.render({}, camera);
+      const Image b = cells.render({}, camera);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::uint8_t *pa = a.pixel(x, y), *pb = b.pixel(x, y);
+          EXPECT_TRUE(pb[0] != 204 || pb[1] != 214) << "the background, not the ground";
+          if (pa[0] != pb[0] || pa[1] != pb[1] || pa[2] != pb[2]) {
+            EXPECT_LE(distanceToGroundLines(style, camera, x, y), 0.75) << w << "x" << h << " (" << x << ", " << y << ")";
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST(Renderer, LightingGivesVisibleFacesOfABoxDifferentShades) {

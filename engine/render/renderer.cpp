@@ -524,9 +524,9 @@ void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
 // `usable` stays false if GL reports an error (e.g. no texture support): the cells are
 // drawn then.
 void setupTexturedGround(const RenderStyle& style, TexturedGround& t) {
+  // No error is pending here (render() throws at the end of a frame for any error of
+  // it), so an error below is the texture's or its buffers'.
   t.tried = true;
-  while (glGetError() != GL_NO_ERROR) {
-  }
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (max_size < 2) return;
@@ -556,19 +556,22 @@ void setupTexturedGround(const RenderStyle& style, TexturedGround& t) {
 // this modelview (`view`, loaded) and the lights set up: lit, the colour of a flat face
 // depends only on its normal in the eye frame (directional lights, no local viewer), so
 // it is one colour per cell colour over the whole plane. Drawn as two quads covering the
-// centres of window pixels (0, 0) and (1, 0), with the cells' state (the normal, the
-// colour array, the vertex buffer, GL_QUADS) and an identity projection, and read back;
-// before the frame's clear. The vertices are V^-1 applied to the wanted clip
-// coordinates, so V takes them there. Returns false if GL reported an error.
+// centres of window pixels (0, 0) and (1, 0) (or (0, 1) in an image one pixel wide), with
+// the cells' state (the normal, the colour array, the vertex buffer, GL_QUADS) and an
+// identity projection, and read back; before the frame's clear. The vertices are V^-1
+// applied to the wanted clip coordinates, so V takes them there. The viewport needs two
+// pixels. Returns false if GL reported an error.
 bool probeGroundColours(const RenderStyle& style, const Eigen::Matrix4d& view, int width, int height,
                         TexturedGround& t) {
   const Eigen::Matrix4d inverse = view.inverse();
+  const bool in_row = width >= 2;  // B's pixel: (1, 0), else (0, 1)
   std::array<float, 8 * 7> data{};
   std::size_t n = 0;
   for (int k = 0; k < 2; ++k) {
     const Rgba& c = k == 0 ? style.ground_rgba_a : style.ground_rgba_b;
-    const double x0 = 2.0 * (k + 0.25) / width - 1.0, x1 = 2.0 * (k + 0.75) / width - 1.0;
-    const double y0 = 2.0 * 0.25 / height - 1.0, y1 = 2.0 * 0.75 / height - 1.0;
+    const int px = in_row ? k : 0, py = in_row ? 0 : k;
+    const double x0 = 2.0 * (px + 0.25) / width - 1.0, x1 = 2.0 * (px + 0.75) / width - 1.0;
+    const double y0 = 2.0 * (py + 0.25) / height - 1.0, y1 = 2.0 * (py + 0.75) / height - 1.0;
     for (const auto& [x, y] : {std::pair{x0, y0}, std::pair{x1, y0}, std::pair{x1, y1}, std::pair{x0, y1}}) {
       const Eigen::Vector4d p = inverse * Eigen::Vector4d(x, y, 0.0, 1.0);
       for (const double v : {p.x() / p.w(), p.y() / p.w(), p.z() / p.w(), c[0], c[1], c[2], 1.0}) {
@@ -593,7 +596,7 @@ bool probeGroundColours(const RenderStyle& style, const Eigen::Matrix4d& view, i
   glDisableClientState(GL_VERTEX_ARRAY);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glReadPixels(0, 0, 2, 1, GL_RGBA, GL_UNSIGNED_BYTE, t.texels.data());
+  glReadPixels(0, 0, in_row ? 2 : 1, in_row ? 1 : 2, GL_RGBA, GL_UNSIGNED_BYTE, t.texels.data());
   glEnable(GL_DEPTH_TEST);
   const std::array<std::uint8_t, 16> checker = [&t] {
     std::array<std::uint8_t, 16> c{};
@@ -802,8 +805,9 @@ Image Renderer::render(const std::vector<PlacedGeometry>& scene, const Camera& c
 
   // The textured ground's colours, probed (into the buffer, before the clear) when the
   // modelview GL gets differs from the last probe's (lit) or on the first frame (flat).
+  // A one-pixel image has no room for the two probe pixels: its ground is the cells.
   bool textured_ground = false;
-  if (style_.ground && textured_ground_) {
+  if (style_.ground && textured_ground_ && (width >= 2 || height >= 2)) {
     TexturedGround& t = impl_->textured;
     if (!t.tried) setupTexturedGround(style_, t);
     if (t.usable) {
