@@ -284,15 +284,24 @@ TEST(Renderer, TexturedGroundDiffersFromTheCellsOnlyAtCellEdges) {
   // The ground as one textured quad against its cells drawn one by one: lit and flat,
   // supersampled 1-3, several cameras (high, low and grazing, near the ground and across
   // its edge), other cell sizes, an extent that is not a whole number of cells, another
-  // height; items above the ground (none touching it, so no depth ties), one translucent.
-  // Property: a pixel differs only if its centre lies within 0.75 output pixel of a
-  // projected cell edge (where texture-coordinate rounding and edge rasterisation can
-  // disagree), every other pixel is byte-identical, and few pixels differ at all.
+  // height; items above the ground, one translucent, and plates and posts resting on it
+  // (at z = 0: where their sides meet the ground the depths tie, and the polygon offset
+  // decides; the quad's depth may differ from the cells' in the last bits, which has not
+  // changed a pixel there). Property: a pixel differs only if its centre lies within 0.75
+  // output pixel of a projected cell edge (where texture-coordinate rounding and edge
+  // rasterisation can disagree), every other pixel is byte-identical, and few pixels
+  // differ at all.
   const Geometry box = makeGeometry(Box{{0.4, 0.3, 0.5}}, {0.8, 0.3, 0.2, 1.0});
   const Geometry ball = makeGeometry(Sphere{0.2}, {0.2, 0.5, 0.9, 1.0});
   const Geometry glass = makeGeometry(Sphere{0.3}, {0.1, 0.8, 0.3, 0.45});
-  const std::vector<PlacedGeometry> scene{place(box, {0.3, -0.2, 0.4}), place(ball, {-0.6, 0.5, 0.5}),
-                                          place(glass, {0.2, 0.9, 0.45})};
+  const Geometry plate = makeGeometry(Box{{0.6, 0.5, 0.04}}, {0.6, 0.6, 0.65, 1.0});
+  const Geometry post = makeGeometry(Cylinder{0.1, 0.3}, {0.9, 0.6, 0.1, 1.0});
+  std::vector<PlacedGeometry> scene{place(box, {0.3, -0.2, 0.4}), place(ball, {-0.6, 0.5, 0.5}),
+                                    place(glass, {0.2, 0.9, 0.45})};
+  for (int i = 0; i < 5; ++i) {  // resting on z = 0: their sides meet the ground at a depth tie
+    scene.push_back(place(plate, {-1.0 + 0.5 * i, -1.0 + 0.3 * i, 0.02}));
+    scene.push_back(place(post, {1.0 - 0.4 * i, -0.5 + 0.35 * i, 0.15}));
+  }
   struct Case {
     Eigen::Vector3d eye, target;
     bool lighting;
