@@ -388,7 +388,8 @@ TEST(Renderer, TexturedGroundDiffersFromTheCellsOnlyAtCellEdges) {
           const std::uint8_t *pa = a.pixel(x, y), *pb = b.pixel(x, y);
           EXPECT_TRUE(pb[0] != 204 || pb[1] != 214) << "the background, not the ground";
           if (pa[0] != pb[0] || pa[1] != pb[1] || pa[2] != pb[2]) {
-            EXPECT_LE(distanceToGroundLines(style, camera, x, y), 0.75) << w << "x" << h << " (" << x << ", " << y << ")";
+            EXPECT_LE(distanceToGroundLines(style, camera, x, y), 0.75)
+                << w << "x" << h << " (" << x << ", " << y << ")";
           }
         }
       }
