@@ -229,6 +229,19 @@ TEST(LoopClosureExplicit, DirectStepEqualsConvergedSequentialImpulse) {
   EXPECT_LT((phi[0] - phi[1]).cwiseAbs().maxCoeff(), 1e-11);
 }
 
+// One step k of two twin Stewart models under the same leg forces (3e4 N sin(6 t + i) on
+// leg i), each world stepped and its loops projected (positions and velocities).
+void stepTwins(World& world_a, StewartModel& a, World& world_b, StewartModel& b, int k) {
+  StewartVector6 tau;
+  for (int i = 0; i < 6; ++i) tau(i) = 3e4 * std::sin(6.0 * k * world_a.config().dt + i);
+  a.addLegForces(tau);
+  b.addLegForces(tau);
+  world_a.step();
+  world_b.step();
+  a.loops().project(LoopProjection::kPositionsAndVelocities);
+  b.loops().project(LoopProjection::kPositionsAndVelocities);
+}
+
 // The direct solver's closure projects velocities in the metric of the projected
 // positions (kProjected) and its next solve takes the kept J, M^-1 J^T and factors instead
 // of forming them: the motion must be the same to the bit as when the solve forms its own
@@ -257,15 +270,9 @@ TEST(LoopClosureExplicit, DirectSolveReusesTheProjectionsFactorisationBitForBit)
   for (StewartModel* m : {&a, &b}) m->setTaskState(q, qdot);
   const Eigen::VectorXd v_start = a.loops().velocities();
   for (int k = 0; k < 300; ++k) {
-    StewartVector6 tau;
-    for (int i = 0; i < 6; ++i) tau(i) = 3e4 * std::sin(6.0 * k * wc.dt + i);
-    for (StewartModel* m : {&a, &b}) {
-      if (k == 150) m->loops().applyPositionStep(kick);  // moved after the projection
-      m->addLegForces(tau);
-    }
-    world_a.step();
-    world_b.step();
-    for (StewartModel* m : {&a, &b}) m->loops().project(LoopProjection::kPositionsAndVelocities);
+    if (k == 150)
+      for (StewartModel* m : {&a, &b}) m->loops().applyPositionStep(kick);  // moved after the projection
+    stepTwins(world_a, a, world_b, b, k);
     const Eigen::VectorXd va = a.loops().velocities(), vb = b.loops().velocities();
     const Eigen::VectorXd pa = a.loops().residual(), pb = b.loops().residual();
     ASSERT_EQ(0, std::memcmp(va.data(), vb.data(), sizeof(double) * static_cast<std::size_t>(va.size())))
@@ -373,14 +380,7 @@ TEST(LoopClosureExplicit, StructuredSolveAgreesWithTheDenseOne) {
   StewartVector6 qdot;
   qdot << 0.2, -0.1, 0.15, 0.3, -0.2, 0.25;
   for (StewartModel* m : {&a, &b}) m->setTaskState(StewartVector6::Zero(), qdot);
-  for (int k = 0; k < 300; ++k) {
-    StewartVector6 tau;
-    for (int i = 0; i < 6; ++i) tau(i) = 3e4 * std::sin(6.0 * k * wc.dt + i);
-    for (StewartModel* m : {&a, &b}) m->addLegForces(tau);
-    world_a.step();
-    world_b.step();
-    for (StewartModel* m : {&a, &b}) m->loops().project(LoopProjection::kPositionsAndVelocities);
-  }
+  for (int k = 0; k < 300; ++k) stepTwins(world_a, a, world_b, b, k);
   ASSERT_TRUE(a.loops().lastSolveStructured());
   const auto ta = a.measureTask(), tb = b.measureTask();
   EXPECT_LT((ta.q - tb.q).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + ta.q.cwiseAbs().maxCoeff()));
