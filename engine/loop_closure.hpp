@@ -149,12 +149,12 @@ struct LoopProjectionOptions {
   /// last project() with velocities when the bodies have not moved since (positions
   /// compared bit for bit): the numbers it would form itself from the same positions.
   bool reuse_factorization = true;
-  /// kExplicit: when the rows have the block-arrow structure of a parallel robot (one
-  /// hub body, e.g. the platform, and every other body touching rows of its own only,
-  /// each row touched by exactly one of them), J M^-1 J^T = D + U M_hub^-1 U^T is solved
-  /// through its small blocks (Woodbury: the leaves' blocks D and one hub-sized matrix)
-  /// instead of one dense factorisation; the same solution to rounding. Off, or without
-  /// the structure, or when a leaf's block is singular: the dense LDL^T.
+  /// kExplicit: when the rows have the block-arrow shape of a Stewart-type parallel robot
+  /// (one hub body of 6 coordinates touching every row, e.g. the floating platform, and
+  /// every other body a leg of 3 coordinates touching 3 rows of its own), J M^-1 J^T =
+  /// D + U M_hub^-1 U^T is solved by Woodbury through the legs' 3 x 3 blocks D and one
+  /// 6 x 6 matrix instead of one dense factorisation: the same solution to rounding.
+  /// Off, another shape, or a leg's block singular: the dense LDL^T.
   bool structured_solve = true;
 };
 
