@@ -306,23 +306,13 @@ int LoopClosure::bodyIndex(const btMultiBody* b) const {
 }
 
 double LoopClosure::positionError() const {
-  double worst = 0.0;
-  LoopConstraintRow rows[6];
-  for (const auto& c : constraints_) {
-    if (c.kind == LoopConstraintKind::kPoint) {
-      worst = std::max(worst, (pivotWorld(*c.body_a, c.link_a, c.pivot_a) - pivotWorld(*c.body_b, c.link_b, c.pivot_b)).norm());
-      continue;
-    }
-    loopConstraintRows(c, rows);
-    double sq = 0.0;
-    for (int r = 0; r < rowCount(c.kind); ++r) sq += rows[r].error * rows[r].error;
-    worst = std::max(worst, std::sqrt(sq));
-  }
-  return worst;
+  residualInto(phi_scratch_);
+  return residualError(phi_scratch_);
 }
 
 double LoopClosure::residualError(const Eigen::VectorXd& phi) const {
-  // positionError() from residualInto's phi: the same values, the same norms.
+  // The largest constraint's norm of residualInto's phi: a point constraint's pivot
+  // distance, the root of the sum of its rows' squares for the other kinds.
   double worst = 0.0;
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const auto& c = constraints_[k];
@@ -940,16 +930,19 @@ bool LoopClosure::formStructured() {
 void LoopClosure::solveFactors(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
   if (!structured_) return explicitSolve(b, x);
   x.resize(J_.rows());
-  // y = D^-1 b per leg, z = U^T y, w = K^-1 z, x = y - V w.
+  // y = D^-1 b per leg (into x, the legs' rows being disjoint), z = U^T y, w = K^-1 z,
+  // x = y - V w.
   Eigen::Matrix<double, 6, 1> z = Eigen::Matrix<double, 6, 1>::Zero();
   for (const Leaf& leaf : leaves_) {
     const Eigen::Vector3d bl(b(leaf.rows[0]), b(leaf.rows[1]), b(leaf.rows[2]));
-    leaf.y.noalias() = leaf.Dinv * bl;
-    z.noalias() += leaf.U.transpose() * leaf.y;
+    const Eigen::Vector3d y = leaf.Dinv * bl;
+    z.noalias() += leaf.U.transpose() * y;
+    for (int a = 0; a < 3; ++a) x(leaf.rows[a]) = y(a);
   }
   const Eigen::Matrix<double, 6, 1> w = K_llt_.solve(z);
   for (const Leaf& leaf : leaves_) {
-    const Eigen::Vector3d xl = leaf.y - leaf.V * w;
+    const Eigen::Vector3d y(x(leaf.rows[0]), x(leaf.rows[1]), x(leaf.rows[2]));
+    const Eigen::Vector3d xl = y - leaf.V * w;
     for (int a = 0; a < 3; ++a) x(leaf.rows[a]) = xl(a);
   }
 }

@@ -321,7 +321,7 @@ class LoopClosure {
   void keepFactorisation();  // J_, MinvJt_, L_, d_, phi_ are those of the current positions
 
   double worstOf(const Eigen::VectorXd& stacked) const;  // largest per-constraint norm
-  double residualError(const Eigen::VectorXd& phi) const;  // positionError() from residualInto's phi
+  double residualError(const Eigen::VectorXd& phi) const;  // positionError() of residualInto's phi
   Eigen::VectorXd activeOf(const Eigen::VectorXd& stacked) const;
   Eigen::MatrixXd activeOf(const Eigen::MatrixXd& stacked) const;
 
@@ -368,6 +368,7 @@ class LoopClosure {
   std::vector<double> L_, d_, t_;  // explicitFactor: W = L diag(d) L^T, L row-major
   Eigen::MatrixXd J_, MinvJt_, W_;
   Eigen::VectorXd phi_, v_, Jv_, lambda_, dx_;
+  mutable Eigen::VectorXd phi_scratch_;  // positionError's residual
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
   // kExplicit: the factorisation kept between calls. factor_valid_: J_, MinvJt_, L_, d_
   // (with M^-1 of these positions, the active rows) and phi_factor_ belong to the
@@ -386,7 +387,6 @@ class LoopClosure {
     Eigen::Matrix3d Dinv = Eigen::Matrix3d::Zero();  // (J M_l^-1 J^T)^-1
     Eigen::Matrix<double, 3, 6> U = Eigen::Matrix<double, 3, 6>::Zero();  // J's hub block of these rows
     Eigen::Matrix<double, 3, 6> V = Eigen::Matrix<double, 3, 6>::Zero();  // Dinv U
-    mutable Eigen::Vector3d y = Eigen::Vector3d::Zero();                   // solveFactors' scratch
   };
   int hub_ = -1;
   std::vector<Leaf> leaves_;
