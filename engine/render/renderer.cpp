@@ -500,21 +500,28 @@ GpuGround uploadGround(const RenderStyle& style) {
   return ground;
 }
 
+// Ground cells: `vertex_count` corners of GL_QUADS (position and colour, 7 floats each)
+// from `buffer`, with the ground's normal. The cells and the textured ground's colour
+// probe draw through this one path, so the probe gets the cells' state.
+void drawCellQuads(GLuint buffer, GLsizei vertex_count) {
+  glNormal3d(0.0, 0.0, 1.0);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
+  glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
+  glDrawArrays(GL_QUADS, 0, vertex_count);
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
 void drawGround(const GpuGround& ground, const Eigen::Matrix4d& view) {
   loadMatrix(view);
   // Pushed back in depth so that a face lying on the ground (a base plate) wins.
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0F, 1.0F);
-  glNormal3d(0.0, 0.0, 1.0);
-  glBindBuffer(GL_ARRAY_BUFFER, ground.vertices);
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-  glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
-  glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawArrays(GL_QUADS, 0, ground.vertex_count);
-  glDisableClientState(GL_COLOR_ARRAY);
-  glDisableClientState(GL_VERTEX_ARRAY);
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  drawCellQuads(ground.vertices, ground.vertex_count);
   glDisable(GL_POLYGON_OFFSET_FILL);
 }
 
@@ -584,17 +591,9 @@ bool probeGroundColours(const RenderStyle& style, const Eigen::Matrix4d& view, i
   glMatrixMode(GL_MODELVIEW);
   loadMatrix(view);
   glDisable(GL_DEPTH_TEST);
-  glNormal3d(0.0, 0.0, 1.0);
   glBindBuffer(GL_ARRAY_BUFFER, t.probe);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(data)), data.data(), GL_STREAM_DRAW);
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-  glVertexPointer(3, GL_FLOAT, 7 * sizeof(float), nullptr);
-  glColorPointer(4, GL_FLOAT, 7 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT: GL offset
-  glDrawArrays(GL_QUADS, 0, 8);
-  glDisableClientState(GL_COLOR_ARRAY);
-  glDisableClientState(GL_VERTEX_ARRAY);
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  drawCellQuads(t.probe, 8);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glReadPixels(0, 0, in_row ? 2 : 1, in_row ? 1 : 2, GL_RGBA, GL_UNSIGNED_BYTE, t.texels.data());
   glEnable(GL_DEPTH_TEST);
