@@ -1136,8 +1136,9 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     return dx_;
   };
   // kProjected: the velocity step's matrices are formed at the final positions, with
-  // their M^-1, and kept for the next direct solve.
-  const bool keep = explicit_algebra && options_.velocity_metric == VelocityMetric::kProjected;
+  // their M^-1, and kept for the next direct solve (no velocity step: nothing to keep).
+  const bool keep = explicit_algebra && options_.velocity_metric == VelocityMetric::kProjected &&
+                    mode == LoopProjection::kPositionsAndVelocities;
   if (explicit_algebra) {
     refreshExplicit(true, true);
   } else {
