@@ -592,6 +592,26 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
       }
     }
     if (!mass) continue;
+    if (!b.hasFixedBase() && b.getNumLinks() == 0) {
+      // A lone rigid body (a platform): M = blockdiag(I_W, m 1) in [omega_W, v_W], inverted
+      // block by block, M^-1 = blockdiag(R diag(1/I) R^T, 1/m 1), without a Cholesky.
+      const Eigen::Vector3d I = toEigen(b.getBaseInertia());
+      const Eigen::Matrix3d I_W = f.R_base * I.asDiagonal() * f.R_base.transpose();
+      const Eigen::Matrix3d I_W_inv = f.R_base * I.cwiseInverse().asDiagonal() * f.R_base.transpose();
+      if (!(I.minCoeff() > 0.0) || !(b.getBaseMass() > 0.0))
+        throw LoopClosureError("loop closure: a body's mass matrix is not positive definite");
+      std::fill(f.Minv.begin(), f.Minv.end(), 0.0);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) f.Minv[static_cast<std::size_t>(i * 6 + j)] = I_W_inv(i, j);
+      for (int i = 3; i < 6; ++i) f.Minv[static_cast<std::size_t>(i * 6 + i)] = 1.0 / b.getBaseMass();
+      if (static_cast<int>(k) == hub_) {  // the structured solve needs M_hub itself
+        f.Mfull.assign(36, 0.0);
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) f.Mfull[static_cast<std::size_t>(i * 6 + j)] = I_W(i, j);
+        for (int i = 3; i < 6; ++i) f.Mfull[static_cast<std::size_t>(i * 6 + i)] = b.getBaseMass();
+      }
+      continue;
+    }
     // M = sum over the body's parts of m J_c^T J_c + J_w^T (R I R^T) J_w (kinetic energy
     // 1/2 v^T M v), the floating base's own part included; upper triangle, then mirrored.
     const int s = body.size;
@@ -664,7 +684,21 @@ void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const
 }
 
 void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
-  J.setZero(rows_, n_);
+  if (J.rows() != rows_ || J.cols() != n_) {
+    J.setZero(rows_, n_);
+  } else {
+    // Only a constraint's rows in its two bodies' columns are written below, and every
+    // writer of J_ and J_all_ leaves the other entries zero: those blocks are zeroed,
+    // not the whole matrix (the same numbers: the blocks are then accumulated from 0).
+    for (std::size_t k = 0; k < constraints_.size(); ++k) {
+      const int r0 = row_offset_[k];
+      const int nr = rowCount(constraints_[k].kind);
+      for (const int bi : {constraint_bodies_[k].first, constraint_bodies_[k].second}) {
+        const Body& body = bodies_[static_cast<std::size_t>(bi)];
+        J.block(r0, body.offset, nr, body.size).setZero();
+      }
+    }
+  }
   LoopConstraintRow rows[6];
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const auto& c = constraints_[k];
@@ -893,6 +927,77 @@ void LoopClosure::formFactors() {
   explicitFactor();
 }
 
+namespace {
+
+// The inverse of a symmetric positive definite 3 x 3 D by its Cholesky factor D = L L^T:
+// D^-1 = L^-T L^-1, L^-1 lower triangular in closed form. @return false when a pivot
+// (L_ii^2) is not above rel_tol times D's largest diagonal entry.
+bool symmetricInverse3(const Eigen::Matrix3d& D, double rel_tol, Eigen::Matrix3d& Dinv) {
+  const double scale = std::max({std::abs(D(0, 0)), std::abs(D(1, 1)), std::abs(D(2, 2))});
+  const double tol = rel_tol * scale;
+  const double p0 = D(0, 0);
+  if (!(p0 > tol)) return false;
+  const double l00 = std::sqrt(p0);
+  const double i00 = 1.0 / l00;
+  const double l10 = D(1, 0) * i00, l20 = D(2, 0) * i00;
+  const double p1 = D(1, 1) - l10 * l10;
+  if (!(p1 > tol)) return false;
+  const double l11 = std::sqrt(p1);
+  const double i11 = 1.0 / l11;
+  const double l21 = (D(2, 1) - l20 * l10) * i11;
+  const double p2 = D(2, 2) - l20 * l20 - l21 * l21;
+  if (!(p2 > tol)) return false;
+  const double i22 = 1.0 / std::sqrt(p2);
+  // A = L^-1 (lower): A_ii = 1 / L_ii, A_10 = -L_10 A_00 A_11, A_21 = -L_21 A_11 A_22,
+  // A_20 = -(L_20 A_00 + L_21 A_10) A_22.
+  const double a10 = -l10 * i00 * i11;
+  const double a21 = -l21 * i11 * i22;
+  const double a20 = -(l20 * i00 + l21 * a10) * i22;
+  // D^-1 = A^T A: entry (i, j) sums A(k, i) A(k, j) over k >= max(i, j).
+  Dinv(0, 0) = i00 * i00 + a10 * a10 + a20 * a20;
+  Dinv(1, 1) = i11 * i11 + a21 * a21;
+  Dinv(2, 2) = i22 * i22;
+  Dinv(1, 0) = Dinv(0, 1) = a10 * i11 + a20 * a21;
+  Dinv(2, 0) = Dinv(0, 2) = a20 * i22;
+  Dinv(2, 1) = Dinv(1, 2) = a21 * i22;
+  return true;
+}
+
+}  // namespace
+
+bool LoopClosure::Cholesky6::compute(const Matrix6& K) {
+  for (int j = 0; j < 6; ++j) {
+    double p = K(j, j);
+    for (int q = 0; q < j; ++q) p -= L(j, q) * L(j, q);
+    if (!(p > 0.0)) return false;
+    const double ljj = std::sqrt(p);
+    L(j, j) = ljj;
+    const double inv = 1.0 / ljj;
+    inv_diag(j) = inv;
+    for (int i = j + 1; i < 6; ++i) {
+      double x = K(i, j);
+      for (int q = 0; q < j; ++q) x -= L(i, q) * L(j, q);
+      L(i, j) = x * inv;
+    }
+  }
+  return true;
+}
+
+Eigen::Matrix<double, 6, 1> LoopClosure::Cholesky6::solve(const Eigen::Matrix<double, 6, 1>& z) const {
+  Eigen::Matrix<double, 6, 1> y;
+  for (int i = 0; i < 6; ++i) {  // L y = z
+    double v = z(i);
+    for (int q = 0; q < i; ++q) v -= L(i, q) * y(q);
+    y(i) = v * inv_diag(i);
+  }
+  for (int i = 5; i >= 0; --i) {  // L^T x = y (in place)
+    double v = y(i);
+    for (int q = i + 1; q < 6; ++q) v -= L(q, i) * y(q);
+    y(i) = v * inv_diag(i);
+  }
+  return y;
+}
+
 bool LoopClosure::formStructured() {
   // W = J M^-1 J^T = D + U M_h^-1 U^T, D = blockdiag over the legs of J_l M_l^-1 J_l^T
   // (3 x 3), U the hub's columns of J (3 x 6 per leg); Woodbury:
@@ -911,18 +1016,13 @@ bool LoopClosure::formStructured() {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Minv(frames_[k].Minv.data());
     const Eigen::Matrix3d A = leaf.J * Minv;
     const Eigen::Matrix3d D = A * leaf.J.transpose();
-    const Eigen::LLT<Eigen::Matrix3d> llt(D);
     // A leg's rows dependent to the dense LDL^T's tolerance: that solve decides (and
     // reports a rank-deficient W if it is one).
-    if (llt.info() != Eigen::Success) return false;
-    const Eigen::Vector3d pivots = llt.matrixLLT().diagonal().cwiseAbs2();
-    if (!(pivots.minCoeff() > 1e-12 * D.diagonal().cwiseAbs().maxCoeff())) return false;
-    leaf.Dinv = llt.solve(Eigen::Matrix3d::Identity());
+    if (!symmetricInverse3(D, 1e-12, leaf.Dinv)) return false;
     leaf.V.noalias() = leaf.Dinv * leaf.U;
     K.noalias() += leaf.U.transpose() * leaf.V;
   }
-  K_llt_.compute(K);
-  if (K_llt_.info() != Eigen::Success) return false;
+  if (!K_chol_.compute(K)) return false;
   structured_ = true;
   return true;
 }
@@ -939,7 +1039,7 @@ void LoopClosure::solveFactors(const Eigen::VectorXd& b, Eigen::VectorXd& x) con
     z.noalias() += leaf.U.transpose() * y;
     for (int a = 0; a < 3; ++a) x(leaf.rows[a]) = y(a);
   }
-  const Eigen::Matrix<double, 6, 1> w = K_llt_.solve(z);
+  const Eigen::Matrix<double, 6, 1> w = K_chol_.solve(z);
   for (const Leaf& leaf : leaves_) {
     const Eigen::Vector3d y(x(leaf.rows[0]), x(leaf.rows[1]), x(leaf.rows[2]));
     const Eigen::Vector3d xl = y - leaf.V * w;

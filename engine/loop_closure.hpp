@@ -391,7 +391,15 @@ class LoopClosure {
   int hub_ = -1;
   std::vector<Leaf> leaves_;
   bool structured_ = false;  // the current factors are the structured ones
-  Eigen::LLT<Matrix6> K_llt_;  // K = M_hub + sum over the legs of U^T V
+  // K = L L^T of the structured solve (K = M_hub + sum over the legs of U^T V): a 6 x 6
+  // Cholesky that keeps the reciprocals of L's diagonal, so a solve has no division.
+  struct Cholesky6 {
+    Matrix6 L = Matrix6::Zero();  // lower triangle used
+    Eigen::Matrix<double, 6, 1> inv_diag = Eigen::Matrix<double, 6, 1>::Zero();
+    bool compute(const Matrix6& K);  // false when K is not positive definite
+    [[nodiscard]] Eigen::Matrix<double, 6, 1> solve(const Eigen::Matrix<double, 6, 1>& z) const;
+  };
+  Cholesky6 K_chol_;
 };
 
 }  // namespace fbsim::engine
