@@ -1016,9 +1016,16 @@ bool LoopClosure::formStructured() {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Minv(frames_[k].Minv.data());
     const Eigen::Matrix3d A = leaf.J * Minv;
     const Eigen::Matrix3d D = A * leaf.J.transpose();
-    // A leg's rows dependent to the dense LDL^T's tolerance: that solve decides (and
-    // reports a rank-deficient W if it is one).
-    if (!symmetricInverse3(D, 1e-12, leaf.Dinv)) return false;
+    // A leg block near singular (the leg near its universal joint's lock, or its rows
+    // dependent): the Woodbury form loses accuracy as D^-1 grows (W^-1 = D^-1 - V K^-1 V^T
+    // cancels), so the dense LDL^T of W, which the platform's term keeps well conditioned,
+    // decides (and reports a rank-deficient W if it is one). Measured on the Stewart leg
+    // against the dense solve (test StructuredSolveFallsBackToTheDenseOneOnASingularLegBlock):
+    // relative error 3e-15 at a smallest pivot ratio of order 1 (the workspace), 4e-15 at
+    // 5e-3, 5e-14 at 4e-4, 4e-13 at 5e-5, 8e-11 at 5e-7, 5e-7 at 5e-11 (1e-7 rad from the
+    // lock).
+    constexpr double kLegPivotRatio = 1e-3;
+    if (!symmetricInverse3(D, kLegPivotRatio, leaf.Dinv)) return false;
     leaf.V.noalias() = leaf.Dinv * leaf.U;
     K.noalias() += leaf.U.transpose() * leaf.V;
   }

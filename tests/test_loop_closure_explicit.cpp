@@ -397,6 +397,46 @@ TEST(LoopClosureExplicit, StructuredSolveAgreesWithTheDenseOne) {
   EXPECT_TRUE(stewart_sdf.loops().hasBlockArrowRows());
 }
 
+TEST(LoopClosureExplicit, StructuredSolveFallsBackToTheDenseOneOnASingularLegBlock) {
+  // Leg 1 turned into gimbal lock (its second universal-joint angle at pi/2: the leg along
+  // the first axis) or to within 1e-7 or 1e-5 rad of it, so its 3 x 3 block
+  // J_l M_l^-1 J_l^T is singular to rounding or nearly (smallest Cholesky pivot 5e-11 and
+  // 5e-7 of the largest); W keeps full rank through the platform's term. The structured
+  // solve must leave such a block to the dense path, which gives the same impulse as a
+  // model with the structured solve switched off (taken through the Woodbury form, the
+  // velocities were off by 5e-7 and 8e-11 relative). 1e-3 and 0.1 rad from the lock
+  // (pivot ratio 5e-3 and about 1), the structured solve takes it and agrees as well.
+  const auto g = stewartPreset("mathworks");
+  StewartVector6 qdot;
+  qdot << 0.1, -0.2, 0.05, 0.2, 0.1, -0.15;
+  for (const double offset : {0.0, 1e-7, 1e-5, 1e-3, 1e-1}) {
+    World world_a{WorldConfig{}}, world_b{WorldConfig{}};
+    StewartModel a(g, world_a), b(g, world_b);
+    LoopProjectionOptions dense = b.loops().options();
+    dense.structured_solve = false;
+    b.loops().setOptions(dense);
+    for (StewartModel* m : {&a, &b}) {
+      m->setTaskState(StewartVector6::Zero(), qdot);
+      const LoopConstraint& c = m->loops().constraints()[0];
+      btMultiBody* leg = c.body_a->hasFixedBase() ? c.body_a : c.body_b;
+      ASSERT_TRUE(leg->hasFixedBase());
+      ASSERT_EQ(leg->getNumLinks(), 3);
+      Eigen::VectorXd kick = Eigen::VectorXd::Zero(m->loops().numVelocities());
+      const int second_angle = m->loops().stackedIndex(leg, 6 + leg->getLink(1).m_dofOffset);
+      ASSERT_GE(second_angle, 0);
+      kick(second_angle) = 0.5 * M_PI - offset - leg->getJointPos(1);
+      m->loops().applyPositionStep(kick);
+      EXPECT_NEAR(leg->getJointPos(1), 0.5 * M_PI - offset, 1e-15);
+      m->loops().solveVelocities(1e-3, 0.8);
+    }
+    EXPECT_EQ(a.loops().lastSolveStructured(), offset > 1e-4) << "offset " << offset;
+    EXPECT_FALSE(b.loops().lastSolveStructured());
+    const Eigen::VectorXd va = a.loops().velocities(), vb = b.loops().velocities();
+    EXPECT_GT(va.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), 1e-12 * va.cwiseAbs().maxCoeff()) << "offset " << offset;
+  }
+}
+
 TEST(LoopClosureExplicit, DirectSolverNeedsItsSolveAndRefusesJointLimits) {
   EXPECT_EQ(parseConstraintSolver("direct"), ConstraintSolverType::kDirect);
   EXPECT_EQ(toString(ConstraintSolverType::kDirect), "direct");
