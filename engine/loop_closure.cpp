@@ -361,6 +361,23 @@ void LoopClosure::residualInto(Eigen::VectorXd& phi) const {
   }
 }
 
+void LoopClosure::residualFromFramesInto(Eigen::VectorXd& phi) const {
+  for (const auto& c : constraints_)
+    if (c.kind != LoopConstraintKind::kPoint) return residualInto(phi);
+  phi.resize(rows_);
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const auto& c = constraints_[k];
+    const BodyFrames& fa = frames_[static_cast<std::size_t>(constraint_bodies_[k].first)];
+    const BodyFrames& fb = frames_[static_cast<std::size_t>(constraint_bodies_[k].second)];
+    const auto ua = static_cast<std::size_t>(c.link_a), ub = static_cast<std::size_t>(c.link_b);
+    const Eigen::Vector3d pa = c.link_a < 0 ? Eigen::Vector3d(fa.c_base + fa.R_base * c.pivot_a)
+                                            : Eigen::Vector3d(fa.c[ua] + fa.R[ua] * c.pivot_a);
+    const Eigen::Vector3d pb = c.link_b < 0 ? Eigen::Vector3d(fb.c_base + fb.R_base * c.pivot_b)
+                                            : Eigen::Vector3d(fb.c[ub] + fb.R[ub] * c.pivot_b);
+    phi.segment<3>(row_offset_[k]) = pa - pb;
+  }
+}
+
 Eigen::MatrixXd LoopClosure::jacobian() const {
   Eigen::MatrixXd J;
   jacobianInto(J);
@@ -684,26 +701,23 @@ void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const
 }
 
 void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
-  if (J.rows() != rows_ || J.cols() != n_) {
-    J.setZero(rows_, n_);
-  } else {
-    // Only a constraint's rows in its two bodies' columns are written below, and every
-    // writer of J_ and J_all_ leaves the other entries zero: those blocks are zeroed,
-    // not the whole matrix (the same numbers: the blocks are then accumulated from 0).
-    for (std::size_t k = 0; k < constraints_.size(); ++k) {
-      const int r0 = row_offset_[k];
-      const int nr = rowCount(constraints_[k].kind);
-      for (const int bi : {constraint_bodies_[k].first, constraint_bodies_[k].second}) {
-        const Body& body = bodies_[static_cast<std::size_t>(bi)];
-        J.block(r0, body.offset, nr, body.size).setZero();
-      }
-    }
-  }
+  // Only a constraint's rows in its two bodies' columns are written below, and every writer
+  // of J_ and J_all_ leaves the other entries zero, so the matrix is zeroed only when it is
+  // sized. A constraint between two bodies writes each of its entries once (the value
+  // itself: the same bits as accumulating it from zero); one closing a loop within a body
+  // adds its two sides into a block zeroed first.
+  const bool sized = J.rows() != rows_ || J.cols() != n_;
+  if (sized) J.setZero(rows_, n_);
   LoopConstraintRow rows[6];
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const auto& c = constraints_[k];
     const int r0 = row_offset_[k];
     const int sides[2] = {constraint_bodies_[k].first, constraint_bodies_[k].second};
+    const bool shared = sides[0] == sides[1];
+    if (shared && !sized) {
+      const Body& body = bodies_[static_cast<std::size_t>(sides[0])];
+      J.block(r0, body.offset, rowCount(c.kind), body.size).setZero();
+    }
     if (c.kind == LoopConstraintKind::kPoint) {
       for (int side = 0; side < 2; ++side) {
         const int bi = sides[side];
@@ -716,8 +730,16 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
         const auto ul = static_cast<std::size_t>(link);
         pointJacobian(bi, link, link < 0 ? Eigen::Vector3d(f.c_base + f.R_base * pivot) : Eigen::Vector3d(f.c[ul] + f.R[ul] * pivot));
         const double sign = side == 0 ? 1.0 : -1.0;
-        for (int j = 0; j < body.size; ++j)
-          for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + j) += sign * f.jv[static_cast<std::size_t>(j)](a);
+        for (int j = 0; j < body.size; ++j) {
+          const Eigen::Vector3d& jv = f.jv[static_cast<std::size_t>(j)];
+          for (int a = 0; a < 3; ++a) {
+            if (shared) {
+              J(r0 + a, body.offset + j) += sign * jv(a);
+            } else {
+              J(r0 + a, body.offset + j) = sign * jv(a) + 0.0;  // (+ 0.0: as 0 + x, -0 becomes 0)
+            }
+          }
+        }
       }
       continue;
     }
@@ -732,7 +754,12 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
         const double sign = side == 0 ? 1.0 : -1.0;
         for (int j = 0; j < body.size; ++j) {
           const auto uj = static_cast<std::size_t>(j);
-          J(r0 + r, body.offset + j) += sign * (cr.n_lin.dot(f.jv[uj]) + cr.n_ang.dot(f.jw[uj]));
+          const double x = sign * (cr.n_lin.dot(f.jv[uj]) + cr.n_ang.dot(f.jw[uj]));
+          if (shared) {
+            J(r0 + r, body.offset + j) += x;
+          } else {
+            J(r0 + r, body.offset + j) = x + 0.0;
+          }
         }
       }
     }
@@ -1186,9 +1213,18 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     report.velocity_error_before = report.velocity_error_after = velocityError();
     return report;
   }
-  // The residual once: positionError's value from it (Bullet's forward kinematics below
-  // does not move the pivots residualInto reads: the joints' cached transforms and the base).
-  residualInto(phi_);
+  const bool explicit_algebra = options_.algebra == LoopAlgebra::kExplicit;
+  // J_, MinvJt_ and the factors are rewritten below: they describe the kept positions
+  // again only when the velocity step has formed them at the final ones.
+  factor_valid_ = false;
+  // The residual once, positionError's value from it. The explicit algebra reads the
+  // frames of Bullet's forward kinematics first and takes the pivots from them.
+  if (explicit_algebra) {
+    refreshExplicit(true, true);
+    residualFromFramesInto(phi_);
+  } else {
+    residualInto(phi_);
+  }
   report.position_error_before = residualError(phi_);
   report.position_error_after = report.position_error_before;
   if (!(report.position_error_before <= options_.max_correctable_error)) {
@@ -1197,10 +1233,6 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
        << " m exceeds the correctable " << options_.max_correctable_error << " m)";
     throw LoopClosureError(os.str());
   }
-  const bool explicit_algebra = options_.algebra == LoopAlgebra::kExplicit;
-  // J_, MinvJt_ and the factors are rewritten below: they describe the kept positions
-  // again only when the velocity step has formed them at the final ones.
-  factor_valid_ = false;
   // The algebra of either kind on J_ (the active rows: all of them unless
   // dropRedundantRows removed some), MinvJt_ and the factorisation of J M^-1 J^T.
   auto fillJacobian = [&]() { jacobianFor(J_); };
@@ -1246,11 +1278,7 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
   // their M^-1, and kept for the next direct solve (no velocity step: nothing to keep).
   const bool keep = explicit_algebra && options_.velocity_metric == VelocityMetric::kProjected &&
                     mode == LoopProjection::kPositionsAndVelocities;
-  if (explicit_algebra) {
-    refreshExplicit(true, true);
-  } else {
-    refreshInertias();
-  }
+  if (!explicit_algebra) refreshInertias();  // (the explicit algebra's frames and M^-1: above)
   fillJacobian();
   fillMinvJt();
   // Largest per-constraint norm of a stacked residual (the unused rows of dropped,

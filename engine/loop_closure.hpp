@@ -284,6 +284,10 @@ class LoopClosure {
   // The same computations as residual(), jacobian(), velocities() and
   // inverseMassTimesJacobianT(), written into `out` (sized once, no allocation after).
   void residualInto(Eigen::VectorXd& out) const;
+  // residualInto's value from the frames refreshExplicit read (each pivot one rotation
+  // from its link's frame instead of Bullet's walk down the chain; the same point to
+  // rounding); residualInto itself where a constraint is not a point joint.
+  void residualFromFramesInto(Eigen::VectorXd& out) const;
   void jacobianInto(Eigen::MatrixXd& J) const;
   void velocitiesInto(Eigen::VectorXd& v) const;
   void inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen::MatrixXd& MinvJt);
