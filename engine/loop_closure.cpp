@@ -957,7 +957,8 @@ void LoopClosure::formFactors() {
 namespace {
 
 // The inverse of a symmetric positive definite 3 x 3 D by its Cholesky factor D = L L^T:
-// D^-1 = L^-T L^-1, L^-1 lower triangular in closed form. @return false when a pivot
+// D^-1 = L^-T L^-1, L^-1 lower triangular in closed form (D's lower triangle is read;
+// D^-1 is written whole). @return false when a pivot
 // (L_ii^2) is not above rel_tol times D's largest diagonal entry.
 bool symmetricInverse3(const Eigen::Matrix3d& D, double rel_tol, Eigen::Matrix3d& Dinv) {
   const double scale = std::max({std::abs(D(0, 0)), std::abs(D(1, 1)), std::abs(D(2, 2))});
@@ -1042,7 +1043,10 @@ bool LoopClosure::formStructured() {
     }
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Minv(frames_[k].Minv.data());
     const Eigen::Matrix3d A = leaf.J * Minv;
-    const Eigen::Matrix3d D = A * leaf.J.transpose();
+    // D = A J^T, symmetric: its lower triangle (all symmetricInverse3 reads).
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < 3; ++j)
+      for (int i = j; i < 3; ++i) D(i, j) = A(i, 0) * leaf.J(j, 0) + A(i, 1) * leaf.J(j, 1) + A(i, 2) * leaf.J(j, 2);
     // A leg block near singular (the leg near its universal joint's lock, or its rows
     // dependent): the Woodbury form loses accuracy as D^-1 grows (W^-1 = D^-1 - V K^-1 V^T
     // cancels), so the dense LDL^T of W, which the platform's term keeps well conditioned,
@@ -1054,7 +1058,9 @@ bool LoopClosure::formStructured() {
     constexpr double kLegPivotRatio = 1e-3;
     if (!symmetricInverse3(D, kLegPivotRatio, leaf.Dinv)) return false;
     leaf.V.noalias() = leaf.Dinv * leaf.U;
-    K.noalias() += leaf.U.transpose() * leaf.V;
+    // K += U^T V = U^T D^-1 U, symmetric: its lower triangle (all the Cholesky reads).
+    for (int j = 0; j < 6; ++j)
+      for (int i = j; i < 6; ++i) K(i, j) += leaf.U(0, i) * leaf.V(0, j) + leaf.U(1, i) * leaf.V(1, j) + leaf.U(2, i) * leaf.V(2, j);
   }
   if (!K_chol_.compute(K)) return false;
   structured_ = true;
