@@ -216,7 +216,10 @@ LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjection
     f.Minv.assign(size * size, 0.0);
     f.jv.assign(size, Eigen::Vector3d::Zero());
     f.jw.assign(size, Eigen::Vector3d::Zero());
-    f.Iw.assign(size, Eigen::Vector3d::Zero());
+    f.mass_col.assign(size, 0);
+    f.mass_v.assign(size, Eigen::Vector3d::Zero());
+    f.mass_w.assign(size, Eigen::Vector3d::Zero());
+    f.mass_turns.assign(size, 0);
     frames_.push_back(std::move(f));
   }
   updateBodyRows();
@@ -573,18 +576,6 @@ bool choleskyInverse(double* C, double* Minv, int s_dyn) {
   return true;
 }
 
-// M += m J_v^T J_v + J_w^T I_W J_w (upper triangle of the row-major s x s M) for one link
-// whose point and angular Jacobian columns are jv, jw (Iw: scratch, I_W jw); the size a
-// template argument where it is a common one (S > 0) so the loops unroll.
-template <int S>
-void addLinkMass(double* M, const Eigen::Vector3d* jv, const Eigen::Vector3d* jw, Eigen::Vector3d* Iw, double m,
-                 const Eigen::Matrix3d& I_W, int s_dyn) {
-  const int s = S > 0 ? S : s_dyn;
-  for (int j = 0; j < s; ++j) Iw[j] = I_W * jw[j];
-  for (int i = 0; i < s; ++i)
-    for (int j = i; j < s; ++j) M[i * s + j] += m * jv[i].dot(jv[j]) + jw[i].dot(Iw[j]);
-}
-
 }  // namespace
 
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
@@ -640,15 +631,55 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
         for (int j = 0; j < 3; ++j) M(i, j) = I_W(i, j);
       for (int i = 3; i < 6; ++i) M(i, i) = b.getBaseMass();
     }
+    // Per link, only the columns that move it (the floating base's six, its chain's
+    // joints): with v_p its COM's velocity and w_p its angular velocity in its own COM
+    // frame per unit rate of column p, M(p, q) += m v_p . v_q + w_p^T diag(I) w_q.
     for (int l = 0; l < b.getNumLinks(); ++l) {
       const auto ul = static_cast<std::size_t>(l);
-      pointJacobian(static_cast<int>(k), l, f.c[ul]);
-      const Eigen::Matrix3d I_W = f.R[ul] * toEigen(b.getLinkInertia(l)).asDiagonal() * f.R[ul].transpose();
+      const Eigen::Matrix3d& R = f.R[ul];
+      const Eigen::Vector3d& c = f.c[ul];
+      int n = 0;
+      auto add = [&](int col, const Eigen::Vector3d& v, const Eigen::Vector3d* omega) {
+        const auto un = static_cast<std::size_t>(n++);
+        f.mass_col[un] = col;
+        f.mass_v[un] = v;
+        f.mass_turns[un] = omega != nullptr;
+        if (omega) f.mass_w[un].noalias() = R.transpose() * *omega;
+      };
+      if (!b.hasFixedBase()) {
+        const Eigen::Vector3d r = c - f.c_base;
+        for (int a = 0; a < 3; ++a) {
+          const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
+          add(a, e.cross(r), &e);
+        }
+        for (int a = 0; a < 3; ++a) add(3 + a, Eigen::Vector3d::Unit(a), nullptr);
+      }
+      for (int j = l; j >= 0; j = b.getParent(j)) {
+        const btMultibodyLink& L = b.getLink(j);
+        if (L.m_dofCount != 1) continue;  // fixed joint
+        const int col = 6 + L.m_dofOffset - body.bt_first;
+        const auto uj = static_cast<std::size_t>(j);
+        if (L.m_jointType == btMultibodyLink::eRevolute) {
+          add(col, f.axis[uj].cross(c - f.pivot[uj]), &f.axis[uj]);
+        } else {
+          add(col, f.axis[uj], nullptr);
+        }
+      }
+      const Eigen::Vector3d I = toEigen(b.getLinkInertia(l));
       const double m = b.getLinkMass(l);
-      switch (s) {
-        case 3: addLinkMass<3>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
-        case 6: addLinkMass<6>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
-        default: addLinkMass<0>(f.M.data(), f.jv.data(), f.jw.data(), f.Iw.data(), m, I_W, s); break;
+      for (int p = 0; p < n; ++p) {
+        const auto up = static_cast<std::size_t>(p);
+        for (int q = p; q < n; ++q) {
+          const auto uq = static_cast<std::size_t>(q);
+          double x = m * f.mass_v[up].dot(f.mass_v[uq]);
+          if (f.mass_turns[up] && f.mass_turns[uq]) {
+            const Eigen::Vector3d& wp = f.mass_w[up];
+            const Eigen::Vector3d& wq = f.mass_w[uq];
+            x += I(0) * wp(0) * wq(0) + I(1) * wp(1) * wq(1) + I(2) * wp(2) * wq(2);
+          }
+          const int cp = f.mass_col[up], cq = f.mass_col[uq];
+          M(std::min(cp, cq), std::max(cp, cq)) += x;
+        }
       }
     }
     for (int i = 0; i < s; ++i)

@@ -361,7 +361,11 @@ class LoopClosure {
     Eigen::Vector3d c_base = Eigen::Vector3d::Zero();
     std::vector<double> M, Minv;
     mutable std::vector<Eigen::Vector3d> jv, jw;  // pointJacobian's output
-    std::vector<Eigen::Vector3d> Iw;              // I_W jw, scratch
+    // The mass matrix's scratch, per column moving a link: its coordinate, the COM's
+    // velocity per unit rate, the angular one in the link's COM frame (if it turns it).
+    std::vector<int> mass_col;
+    std::vector<Eigen::Vector3d> mass_v, mass_w;
+    std::vector<char> mass_turns;
     std::vector<int> rows;
     std::vector<double> Jb, Ab;  // J's block of these rows and columns, and Jb M^-1 (row-major)
     // The structured solve's hub: M before its inversion (row-major).
