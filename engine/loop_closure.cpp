@@ -488,7 +488,12 @@ void LoopClosure::applyPositionStep(const Eigen::VectorXd& dx) {
 }
 
 void LoopClosure::updateFrames() {
-  for (const auto& body : bodies_) refreshWorldTransforms(*body.body, ws_.w2l, ws_.lo);
+  for (const auto& body : bodies_) {
+    // Bullet's row algebra reads the parent-to-link rotations forwardKinematics caches
+    // (calcAccelerationDeltasMultiDof after refreshInertias): its full pass for it.
+    if (options_.algebra == LoopAlgebra::kBulletRows) body.body->forwardKinematics(ws_.w2l, ws_.lo);
+    refreshWorldTransforms(*body.body, ws_.w2l, ws_.lo);
+  }
 }
 
 void LoopClosure::movePositions(const Eigen::VectorXd& dx) {

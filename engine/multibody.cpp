@@ -66,8 +66,13 @@ void MultiBody::setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) 
 
 void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                             btAlignedObjectArray<btVector3>& local_origin) {
-  body.forwardKinematics(world_to_local, local_origin);
+  // Bullet's collider pass walks the chain into world_to_local and local_origin as its
+  // forwardKinematics does (the same arithmetic); the links' cached world transforms are
+  // then set from those arrays the way forwardKinematics sets them (rotation the inverse
+  // of world-to-link, origin the link's COM), instead of walking the chain twice.
   body.updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+  for (int link = 0; link < body.getNumLinks(); ++link)
+    body.getLink(link).m_cachedWorldTransform = btTransform(world_to_local[link + 1].inverse(), local_origin[link + 1]);
 }
 
 void MultiBody::refreshWorldTransforms() {
