@@ -154,11 +154,13 @@ Rates runMujoco(const std::string& xml_path, const StewartVector6& L0, const Ste
   return r;
 }
 
-// The Bullet variants measured: the constraint solver and the projection's algebra.
+// The Bullet variants measured: the constraint solver, the projection's algebra and how
+// the solver's rows are formed.
 struct BulletVariant {
   const char* name;
   engine::ConstraintSolverType solver;
   engine::LoopAlgebra algebra;
+  engine::SolverRowAlgebra rows = engine::SolverRowAlgebra::kBullet;
 };
 constexpr BulletVariant kVariants[] = {
     {"Bullet SI + projection, row algebra (before)", engine::ConstraintSolverType::kSequentialImpulse,
@@ -166,6 +168,8 @@ constexpr BulletVariant kVariants[] = {
     {"Bullet SI + projection, explicit algebra", engine::ConstraintSolverType::kSequentialImpulse,
      engine::LoopAlgebra::kExplicit},
     {"Bullet direct + projection, explicit", engine::ConstraintSolverType::kDirect, engine::LoopAlgebra::kExplicit},
+    {"Bullet SI, explicit rows + projection, explicit", engine::ConstraintSolverType::kSequentialImpulse,
+     engine::LoopAlgebra::kExplicit, engine::SolverRowAlgebra::kExplicit},
 };
 constexpr int kNumVariants = static_cast<int>(sizeof kVariants / sizeof kVariants[0]);
 
@@ -184,6 +188,7 @@ Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, con
   engine::World world(wc);
   engine::StewartModelOptions mo;
   mo.loop_algebra = variant.algebra;
+  mo.solver_rows = variant.rows;
   engine::StewartModel model(g, world, mo);
   Rates r;
   const auto t0 = std::chrono::steady_clock::now();

@@ -31,6 +31,7 @@ struct Setting {
   double max_impulse;
   engine::LoopProjection projection;
   engine::LoopAlgebra algebra = engine::LoopAlgebra::kExplicit;
+  engine::SolverRowAlgebra rows = engine::SolverRowAlgebra::kBullet;
 };
 
 double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
@@ -44,6 +45,7 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   mo.q_initial << 0.6, 0.4, 1.2, 0.4, 1.0, 2.0;
   mo.enforce_leg_limits = false;
   mo.loop_algebra = s.algebra;
+  mo.solver_rows = s.rows;
   engine::StewartModel model(g, world, mo);
   control::TcacParams p;
   p.L_P1.setConstant(1e5);
@@ -68,11 +70,12 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   return loop;
 }
 
-void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra) {
+void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra,
+                     engine::SolverRowAlgebra rows = engine::SolverRowAlgebra::kBullet) {
   const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
   const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
                   static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9),
-                  static_cast<engine::LoopProjection>(state.range(4)), algebra};
+                  static_cast<engine::LoopProjection>(state.range(4)), algebra, rows};
   constexpr int kSteps = 500;
   double loop = 0.0;
   for (auto _ : state) loop = std::max(loop, runOnce(g, s, kSteps));
@@ -81,13 +84,19 @@ void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra) {
   state.SetLabel(engine::toString(s.solver) + " it=" + std::to_string(s.iterations) + " erp=" + std::to_string(s.erp).substr(0, 3) +
                  " max_impulse=" + (state.range(3) == 0 ? "100(Bullet default)" : "1e9") +
                  " projection=" + engine::toString(s.projection) +
-                 (algebra == engine::LoopAlgebra::kBulletRows ? " algebra=bullet_rows" : ""));
+                 (algebra == engine::LoopAlgebra::kBulletRows ? " algebra=bullet_rows" : "") +
+                 (rows == engine::SolverRowAlgebra::kExplicit ? " solver_rows=explicit" : ""));
 }
 
 void BM_StewartScenarioStep(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kExplicit); }
 // The projection's algebra before issue 11 (J row by row, M^-1 J^T column by column through
 // Bullet's articulated-body algorithm), same arguments.
 void BM_StewartScenarioStepBulletRows(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kBulletRows); }
+// Bullet's solver rows with M^-1 J^T from the explicit algebra (ExplicitPointConstraint,
+// StewartModelOptions::solver_rows), same arguments.
+void BM_StewartScenarioStepExplicitRows(benchmark::State& state) {
+  runScenarioStep(state, engine::LoopAlgebra::kExplicit, engine::SolverRowAlgebra::kExplicit);
+}
 
 constexpr int kSI = static_cast<int>(engine::ConstraintSolverType::kSequentialImpulse);
 constexpr int kMLCP = static_cast<int>(engine::ConstraintSolverType::kMlcpDantzig);
@@ -119,6 +128,12 @@ BENCHMARK(BM_StewartScenarioStep)
 BENCHMARK(BM_StewartScenarioStepBulletRows)
     ->Args({kSI, 5, 8, 1, 2})
     ->Args({kSI, 10, 8, 1, 2})
+    ->Unit(benchmark::kMillisecond);
+// The scenario's setting and 10 iterations, with the explicit solver rows.
+BENCHMARK(BM_StewartScenarioStepExplicitRows)
+    ->Args({kSI, 5, 8, 1, 2})
+    ->Args({kSI, 10, 8, 1, 2})
+    ->Args({kMLCP, 10, 8, 1, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

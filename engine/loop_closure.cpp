@@ -1000,6 +1000,40 @@ Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
   return Minv;
 }
 
+void LoopClosure::updateSolverRows() {
+  positionsInto(q_scratch_);
+  if (solver_valid_ && q_scratch_.size() == solver_q_.size() &&
+      std::memcmp(q_scratch_.data(), solver_q_.data(), solver_q_.size() * sizeof(double)) == 0)
+    return;
+  // The frames of Bullet's forward kinematics at the step start (run in its articulated-
+  // body pass before the solver creates the rows), with every body's M^-1.
+  refreshExplicit(false, true);
+  // refreshExplicit rewrote every body's M^-1: a factorisation kept by project() for the
+  // next direct solve no longer has the matrices it was formed with.
+  factor_valid_ = false;
+  explicitJacobianInto(solver_J_);
+  // M^-1 J^T body by body: the rows of each constraint touch its two bodies' columns only.
+  if (solver_MinvJt_.rows() != n_ || solver_MinvJt_.cols() != rows_) solver_MinvJt_.setZero(n_, rows_);
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const int sides[2] = {constraint_bodies_[k].first, constraint_bodies_[k].second};
+    for (int side = 0; side < 2; ++side) {
+      if (side == 1 && sides[1] == sides[0]) break;
+      const Body& body = bodies_[static_cast<std::size_t>(sides[side])];
+      const double* Minv = frames_[static_cast<std::size_t>(sides[side])].Minv.data();
+      const int s = body.size, o = body.offset;
+      for (int r = row_offset_[k]; r < row_offset_[k + 1]; ++r)
+        for (int i = 0; i < s; ++i) {
+          double x = 0.0;
+          for (int j = 0; j < s; ++j) x += Minv[i * s + j] * solver_J_(r, o + j);
+          solver_MinvJt_(o + i, r) = x;
+        }
+    }
+  }
+  solver_q_.swap(q_scratch_);
+  solver_valid_ = true;
+  ++solver_formations_;
+}
+
 void LoopClosure::positionsInto(std::vector<double>& q) const {
   q.clear();
   for (const auto& body : bodies_) {

@@ -247,6 +247,19 @@ class LoopClosure {
   [[nodiscard]] Eigen::MatrixXd explicitJacobian();
   [[nodiscard]] Eigen::MatrixXd explicitInverseMassMatrix();
 
+  /// The explicit algebra for Bullet's solver rows (ExplicitPointConstraint): J of every
+  /// row (numRows x n, all rows whatever dropRedundantRows left active) and M^-1 J^T
+  /// (n x numRows) from the links' cached frames, i.e. at the positions of Bullet's
+  /// forward kinematics in the current step. Formed only when the stacked positions
+  /// differ bit for bit from those of the last formation: the constraints of one step
+  /// (created one after the other by Bullet's solver, in an order of its choosing) share
+  /// one formation, and equal positions give equal matrices.
+  void updateSolverRows();
+  [[nodiscard]] const Eigen::MatrixXd& solverJacobian() const { return solver_J_; }
+  [[nodiscard]] const Eigen::MatrixXd& solverInverseMassTimesJacobianT() const { return solver_MinvJt_; }
+  /// How many times updateSolverRows formed the matrices (tests: once per step).
+  [[nodiscard]] long solverRowFormations() const { return solver_formations_; }
+
   /// Assembly: Gauss-Newton (minimum-norm steps) on the positions until every residual is
   /// below `tolerance`, the stacked coordinates listed in `held` (e.g. the actuated
   /// joints) kept where they are. Velocities are not touched.
@@ -377,6 +390,11 @@ class LoopClosure {
   mutable std::vector<double> q_scratch_;
   Eigen::VectorXd phi_factor_;
   bool factor_valid_ = false;
+  // updateSolverRows: J and M^-1 J^T of every row, the positions they belong to.
+  Eigen::MatrixXd solver_J_, solver_MinvJt_;
+  std::vector<double> solver_q_;
+  bool solver_valid_ = false;
+  long solver_formations_ = 0;
   // Block-arrow structure (findStructure): the hub body (6 coordinates) or -1, and its
   // legs (3 coordinates, 3 rows each) with their blocks of the structured solve.
   using Matrix6 = Eigen::Matrix<double, 6, 6>;

@@ -257,9 +257,20 @@ void StewartModel::finishConstruction(World& world, const StewartModelOptions& o
   // Spherical joints at the platform, solved by Bullet every step; the same joints
   // define the projection (loops_). (The SDF build added its own.)
   if (!mechanism_) {
-    for (const auto& c : loops_->constraints())
-      world.addConstraint(std::make_unique<btMultiBodyPoint2Point>(c.body_a, c.link_a, c.body_b, c.link_b,
-                                                                   toBt(c.pivot_a), toBt(c.pivot_b)));
+    const auto& joints = loops_->constraints();
+    for (std::size_t k = 0; k < joints.size(); ++k) {
+      const auto& c = joints[k];
+      if (options.solver_rows == SolverRowAlgebra::kExplicit) {
+        // The same rows as Bullet's, M^-1 J^T from loops_ (formed once for all six per step).
+        world.addConstraint(std::make_unique<ExplicitPointConstraint>(loops_, static_cast<int>(k)));
+      } else {
+        world.addConstraint(std::make_unique<btMultiBodyPoint2Point>(c.body_a, c.link_a, c.body_b, c.link_b,
+                                                                     toBt(c.pivot_a), toBt(c.pivot_b)));
+      }
+    }
+  } else if (options.solver_rows == SolverRowAlgebra::kExplicit) {
+    throw ModelError("stewart: solver_rows explicit needs the hand-built chain (model_file empty); the SDF build "
+                     "uses the generic mechanism's constraints");
   }
   if (world.config().solver == ConstraintSolverType::kDirect) {
     // The direct solve closes the six platform joints; a joint limit is unilateral.

@@ -16,6 +16,7 @@
 
 #include "control/model/stewart_dynamics.hpp"
 #include "control/model/stewart_geometry.hpp"
+#include "engine/explicit_point_constraint.hpp"
 #include "engine/geometry.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/mechanism.hpp"
@@ -56,6 +57,11 @@ struct StewartModelOptions {
   /// The projection's algebra (engine/loop_closure.hpp); kBulletRows is the one before
   /// issue 11's speed-up, kept to measure against.
   LoopAlgebra loop_algebra = LoopAlgebra::kExplicit;
+  /// The rows of the six platform joints for Bullet's solvers (sequential impulse, MLCP):
+  /// Bullet's btMultiBodyPoint2Point, or the same rows with M^-1 J^T from the loop
+  /// closure's explicit algebra, formed once per step (ExplicitPointConstraint). The
+  /// hand-built chain only (the SDF build adds the generic mechanism's constraints).
+  SolverRowAlgebra solver_rows = SolverRowAlgebra::kBullet;
 };
 
 /// Measured platform state in the paper's task coordinates.

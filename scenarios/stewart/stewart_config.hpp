@@ -11,6 +11,7 @@
 #include "control/stewart_computed_torque.hpp"
 #include "control/stewart_controllers.hpp"
 #include "engine/render/camera.hpp"
+#include "engine/explicit_point_constraint.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/world.hpp"
 #include "scenarios/common/closed_chain_config.hpp"
@@ -190,6 +191,12 @@ struct StewartScenarioConfig {
   /// solver alone, "positions" projects positions only. The drift a Bullet step leaves
   /// before the projection is measured and reported.
   engine::LoopProjection loop_projection = engine::LoopProjection::kPositionsAndVelocities;
+  /// How the six platform joints' rows for Bullet's solver are formed: "bullet"
+  /// (btMultiBodyPoint2Point, one articulated-body pass per row and side) or "explicit"
+  /// (the same rows, M^-1 J^T from the loop closure's explicit algebra once per step,
+  /// engine/explicit_point_constraint.hpp). Unused by the "direct" solver; "explicit"
+  /// needs model_file empty.
+  engine::SolverRowAlgebra solver_rows = engine::SolverRowAlgebra::kBullet;
   /// CHOSEN: a run is stopped (and reported as stopped) when the loop-closure error
   /// exceeds this [m] (the target is 1e-6 m; 1e-3 m means the chain has come apart), when
   /// |q - qd| exceeds divergence_limit in any axis, when the platform centre goes below the
@@ -239,6 +246,8 @@ struct StewartScenarioConfig {
     a.visitEnum("fault", fault, [](StewartFault f) { return toString(f); },
                 [](const std::string& s) { return parseStewartFault(s); });
     visitClosedChainSolver(a, *this);
+    a.visitEnum("solver_rows", solver_rows, [](engine::SolverRowAlgebra r) { return engine::toString(r); },
+                [](const std::string& s) { return engine::parseSolverRowAlgebra(s); });
     a.visit("loop_error_limit", loop_error_limit, sp::positive());
     a.visit("divergence_limit", divergence_limit, sp::positive());
     a.visit("condition_warning", condition_warning, sp::atLeast(1.0, "be >= 1 and finite"));

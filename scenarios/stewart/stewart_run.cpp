@@ -137,6 +137,7 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   // joint limit violated at t = 0 would yank the legs and tear the chain apart).
   mo.enforce_leg_limits = config.enforce_leg_limits || config.leg_stroke_limits;
   mo.leg_stroke_limits = config.leg_stroke_limits;
+  mo.solver_rows = config.solver_rows;
   if (!config.model_file.empty() && config.fault == StewartFault::kPlatformInertia)
     throw ConfigError("config: 'fault': platform_inertia changes the hand-built plant; it cannot be combined with "
                       "'model_file'");
