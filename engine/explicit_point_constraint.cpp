@@ -115,26 +115,36 @@ void ExplicitPointConstraint::createConstraintRows(btMultiBodyConstraintArray& c
     normal[i] = -1;
     const btScalar position_error = (p_a - p_b).dot(normal);
     const int r = r0 + i;
-    // Each side's Jacobian (Bullet's layout [omega, v, joint rates]; a fixed base's six
-    // entries zero) and its unit-impulse response M^-1 jac: Bullet's row is the negated
-    // loop-closure row on both sides (normal -e_i on A, +e_i on B, phi = p_a - p_b).
-    auto fillSide = [&](btMultiBody* b, int ndof, int first, int offset, int& jac_index, int& delta_index) {
+    // Each side's Jacobian (Bullet's layout [omega, v, joint rates]) and its unit-impulse
+    // response M^-1 jac: Bullet's row is the negated loop-closure row on both sides
+    // (normal -e_i on A, +e_i on B, phi = p_a - p_b). A fixed base's six entries are
+    // written as Bullet writes them (the base's rigid-motion coefficients, though the base
+    // cannot move) with a zero response, as its articulated-body pass gives.
+    auto fillSide = [&](btMultiBody* b, int ndof, int first, int offset, const btVector3& p, const btVector3& n,
+                        int& jac_index, int& delta_index) {
       delta_index = deltaVelocityIndex(b, data, ndof);
       jac_index = data.m_jacobians.size();
       data.m_jacobians.resize(jac_index + ndof);
       data.m_deltaVelocitiesUnitImpulse.resize(jac_index + ndof);
       btScalar* jac = &data.m_jacobians[jac_index];
       btScalar* delta = &data.m_deltaVelocitiesUnitImpulse[jac_index];
-      for (int j = 0; j < first; ++j) jac[j] = delta[j] = 0.0;
+      if (first > 0) {
+        const btVector3 w = (p - b->getBasePos()).cross(n);
+        for (int a = 0; a < 3; ++a) {
+          jac[a] = w[a];
+          jac[3 + a] = n[a];
+        }
+        for (int j = 0; j < first; ++j) delta[j] = 0.0;
+      }
       for (int j = first; j < ndof; ++j) {
         jac[j] = -J(r, offset + j - first);
         delta[j] = -MinvJt(offset + j - first, r);
       }
     };
-    fillSide(m_bodyA, ndof_a, first_a_, offset_a_, row.m_jacAindex, row.m_deltaVelAindex);
+    fillSide(m_bodyA, ndof_a, first_a_, offset_a_, p_a, normal, row.m_jacAindex, row.m_deltaVelAindex);
     row.m_relpos1CrossNormal = rel_a.cross(normal);
     row.m_contactNormal1 = normal;
-    fillSide(m_bodyB, ndof_b, first_b_, offset_b_, row.m_jacBindex, row.m_deltaVelBindex);
+    fillSide(m_bodyB, ndof_b, first_b_, offset_b_, p_b, -normal, row.m_jacBindex, row.m_deltaVelBindex);
     row.m_relpos2CrossNormal = -rel_b.cross(normal);
     row.m_contactNormal2 = -normal;
     // (Pointers after both resizes: the arrays may have moved.)

@@ -2,9 +2,10 @@
 // btMultiBodyPoint2Point on the Stewart platform:
 // - the solver rows both create at random states (open loops, velocities that violate
 //   them) are the same: indices and normals exactly, Jacobians, unit-impulse responses,
-//   1 / (J M^-1 J^T) and the Baumgarte right-hand side to kRowTolerance relative;
+//   1 / (J M^-1 J^T) and the Baumgarte right-hand side to kRowTolerance (1e-13) relative
+//   (measured: ~1e-15);
 // - one World step (the sequential-impulse solver iterating on either set of rows) ends at
-//   the same positions and velocities to kStepTolerance relative;
+//   the same positions and velocities to kStepTolerance (1e-13) relative (measured ~2e-15);
 // - the six constraints of a step share one formation of the explicit algebra.
 
 #include "control/model/stewart_geometry.hpp"
@@ -24,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
@@ -39,9 +41,9 @@ using fbsim::testing::stewartPreset;
 
 // Relative agreement demanded of every floating-point field of a row (each compared to
 // the largest magnitude among the quantities it is made of).
-constexpr double kRowTolerance = 1e-12;
+constexpr double kRowTolerance = 1e-13;
 // Positions and velocities after one step, relative to each body's largest entry.
-constexpr double kStepTolerance = 1e-12;
+constexpr double kStepTolerance = 1e-13;
 
 // What Bullet's step has done when its solver creates the rows: the articulated-body
 // inertias (solveExternalForces; dt = 0 keeps the velocities) and the forward kinematics
@@ -90,8 +92,15 @@ void expectVectorEq(const btVector3& a, const btVector3& b, double scale, const 
   for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(a[i] - b[i]), 1e-14 * scale) << what << " [" << i << "]";
 }
 
+// The largest relative differences seen, per kind of quantity (printed by the test).
+struct Worst {
+  double jac = 0.0, delta = 0.0, diag = 0.0, rhs = 0.0;
+};
+
+double ratio(double diff, double scale) { return scale > 0.0 ? diff / scale : diff; }
+
 // Row by row, `ex` (ExplicitPointConstraint's) against `bt` (btMultiBodyPoint2Point's).
-void expectSameRows(const Rows& ex, const Rows& bt, const std::string& what) {
+void expectSameRows(const Rows& ex, const Rows& bt, const std::string& what, Worst& worst) {
   ASSERT_EQ(ex.rows.size(), bt.rows.size()) << what;
   ASSERT_EQ(ex.data.m_jacobians.size(), bt.data.m_jacobians.size()) << what;
   ASSERT_EQ(ex.data.m_deltaVelocitiesUnitImpulse.size(), bt.data.m_deltaVelocitiesUnitImpulse.size()) << what;
@@ -137,16 +146,22 @@ void expectSameRows(const Rows& ex, const Rows& bt, const std::string& what) {
     double jv_scale = 0.0;  // sum |J_i v_i|: the scale of the relative velocity
     for (int side = 0; side < 2; ++side) {
       const std::string s = row + (side == 0 ? " side A" : " side B");
-      EXPECT_LE(maxDiff(jac_e[side], jac_b[side], ndof[side]), kRowTolerance * maxAbs(jac_b[side], ndof[side])) << s;
-      EXPECT_LE(maxDiff(dv_e[side], dv_b[side], ndof[side]), kRowTolerance * maxAbs(dv_b[side], ndof[side])) << s;
+      const double jac_diff = maxDiff(jac_e[side], jac_b[side], ndof[side]), jac_scale = maxAbs(jac_b[side], ndof[side]);
+      const double dv_diff = maxDiff(dv_e[side], dv_b[side], ndof[side]), dv_scale = maxAbs(dv_b[side], ndof[side]);
+      EXPECT_LE(jac_diff, kRowTolerance * jac_scale) << s;
+      EXPECT_LE(dv_diff, kRowTolerance * dv_scale) << s;
+      worst.jac = std::max(worst.jac, ratio(jac_diff, jac_scale));
+      worst.delta = std::max(worst.delta, ratio(dv_diff, dv_scale));
       const btScalar* v = (side == 0 ? b.m_multiBodyA : b.m_multiBodyB)->getVelocityVector();
       for (int j = 0; j < ndof[side]; ++j) jv_scale += std::abs(jac_b[side][j] * v[j]);
     }
     EXPECT_GT(b.m_jacDiagABInv, 0.0) << row;
     EXPECT_LE(std::abs(e.m_jacDiagABInv - b.m_jacDiagABInv), kRowTolerance * b.m_jacDiagABInv) << row;
+    worst.diag = std::max(worst.diag, ratio(std::abs(e.m_jacDiagABInv - b.m_jacDiagABInv), b.m_jacDiagABInv));
     // rhs = (-erp phi / dt - J v) / (J M^-1 J^T): against the magnitudes of its two terms.
     const double rhs_scale = b.m_jacDiagABInv * jv_scale + std::abs(b.m_rhs);
     EXPECT_LE(std::abs(e.m_rhs - b.m_rhs), kRowTolerance * rhs_scale) << row << " rhs " << b.m_rhs;
+    worst.rhs = std::max(worst.rhs, ratio(std::abs(e.m_rhs - b.m_rhs), rhs_scale));
   }
   // Every row's slot layout is Bullet's, so the solver indexes both sets alike.
   EXPECT_EQ(ex.data.m_deltaVelocities.size(), bt.data.m_deltaVelocities.size()) << what;
@@ -195,14 +210,17 @@ TEST(ExplicitPointConstraint, RowsAreBulletPoint2PointRows) {
     btContactSolverInfo info;
     info.m_erp = info.m_erp2 = 0.8;
     info.m_timeStep = 1e-3;
+    Worst worst;
     for (int trial = 0; trial < 6; ++trial) {
       randomState(model, rng, trial == 0 ? 0.0 : 1e-4);
       prepareAsBulletsStep(bodies);
       Rows bt, ex;
       createRows(bullet_raw, bodies, info, bt);
       createRows(explicit_raw, bodies, info, ex);
-      expectSameRows(ex, bt, name + " trial " + std::to_string(trial));
+      expectSameRows(ex, bt, name + " trial " + std::to_string(trial), worst);
     }
+    std::printf("%s: largest relative differences: Jacobian %.2g, M^-1 J^T %.2g, 1/(J M^-1 J^T) %.2g, rhs %.2g\n",
+                name.c_str(), worst.jac, worst.delta, worst.diag, worst.rhs);
   }
 }
 
@@ -246,6 +264,7 @@ TEST(ExplicitPointConstraint, OneStepEqualsPoint2PointStep) {
       after[a] = stateOf(model);
     }
     const std::string what = "trial " + std::to_string(trial);
+    double worst = 0.0;
     ASSERT_TRUE(before[0] == before[1]) << what;
     const Eigen::VectorXd change = after[0] - before[0];
     EXPECT_GT(change.cwiseAbs().maxCoeff(), 1e-4) << what;  // the step did something
@@ -256,9 +275,11 @@ TEST(ExplicitPointConstraint, OneStepEqualsPoint2PointStep) {
     for (const auto& blk : blocks) {
       const Eigen::VectorXd ref = after[0].segment(blk[0], blk[1]);
       const double diff = (after[1].segment(blk[0], blk[1]) - ref).cwiseAbs().maxCoeff();
-      EXPECT_LE(diff, kStepTolerance * std::max(ref.cwiseAbs().maxCoeff(), 1e-300))
-          << what << " entries " << blk[0] << ".." << blk[0] + blk[1] - 1 << ": " << diff;
+      const double scale = std::max(ref.cwiseAbs().maxCoeff(), 1e-300);
+      EXPECT_LE(diff, kStepTolerance * scale) << what << " entries " << blk[0] << ".." << blk[0] + blk[1] - 1 << ": " << diff;
+      worst = std::max(worst, diff / scale);
     }
+    std::printf("%s: largest relative difference after one step %.2g\n", what.c_str(), worst);
   }
 }
 
