@@ -4,12 +4,13 @@
 //   them) are the same: indices and normals exactly, Jacobians, unit-impulse responses,
 //   1 / (J M^-1 J^T) and the Baumgarte right-hand side to kRowTolerance (1e-13) relative
 //   (measured: ~1e-15);
-// - one World step (the sequential-impulse solver iterating on either set of rows) ends at
+// - one World step (sequential impulse or MLCP Dantzig iterating on either set of rows) ends at
 //   the same positions and velocities to kStepTolerance (1e-13) relative (measured ~2e-15);
 // - the six constraints of a step share one formation of the explicit algebra.
 
 #include "control/model/stewart_geometry.hpp"
 #include "engine/bullet_conversions.hpp"
+#include "engine/errors.hpp"
 #include "engine/explicit_point_constraint.hpp"
 #include "engine/loop_closure.hpp"
 #include "engine/stewart_model.hpp"
@@ -243,43 +244,46 @@ Eigen::VectorXd stateOf(StewartModel& model) {
 
 TEST(ExplicitPointConstraint, OneStepEqualsPoint2PointStep) {
   const auto g = stewartPreset("mathworks");
-  for (int trial = 0; trial < 4; ++trial) {
-    Eigen::VectorXd after[2], before[2];
-    for (int a = 0; a < 2; ++a) {
-      WorldConfig wc;
-      wc.solver_iterations = 5;
-      wc.erp = 0.8;
-      wc.max_applied_impulse = 1e9;
-      World world(wc);
-      StewartModelOptions mo;
-      mo.solver_rows = a == 0 ? SolverRowAlgebra::kBullet : SolverRowAlgebra::kExplicit;
-      StewartModel model(g, world, mo);
-      std::mt19937 rng(40 + static_cast<unsigned>(trial));
-      randomState(model, rng, 1e-4);
-      StewartVector6 tau;
-      for (int i = 0; i < 6; ++i) tau(i) = 2e3 * (i - 2.5);
-      model.addLegForces(tau);
-      before[a] = stateOf(model);
-      world.step();
-      after[a] = stateOf(model);
+  for (const ConstraintSolverType solver : {ConstraintSolverType::kSequentialImpulse, ConstraintSolverType::kMlcpDantzig}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      Eigen::VectorXd after[2], before[2];
+      for (int a = 0; a < 2; ++a) {
+        WorldConfig wc;
+        wc.solver = solver;
+        wc.solver_iterations = 5;
+        wc.erp = 0.8;
+        wc.max_applied_impulse = 1e9;
+        World world(wc);
+        StewartModelOptions mo;
+        mo.solver_rows = a == 0 ? SolverRowAlgebra::kBullet : SolverRowAlgebra::kExplicit;
+        StewartModel model(g, world, mo);
+        std::mt19937 rng(40 + static_cast<unsigned>(trial));
+        randomState(model, rng, 1e-4);
+        StewartVector6 tau;
+        for (int i = 0; i < 6; ++i) tau(i) = 2e3 * (i - 2.5);
+        model.addLegForces(tau);
+        before[a] = stateOf(model);
+        world.step();
+        after[a] = stateOf(model);
+      }
+      const std::string what = toString(solver) + " trial " + std::to_string(trial);
+      double worst = 0.0;
+      ASSERT_TRUE(before[0] == before[1]) << what;
+      const Eigen::VectorXd change = after[0] - before[0];
+      EXPECT_GT(change.cwiseAbs().maxCoeff(), 1e-4) << what;  // the step did something
+      // Per block (positions, rates of each leg; the platform's position, orientation,
+      // velocity, angular velocity) against that block's largest entry.
+      const int blocks[][2] = {{0, 3}, {3, 3}, {6, 3}, {9, 3}, {12, 3}, {15, 3}, {18, 3}, {21, 3}, {24, 3}, {27, 3},
+                               {30, 3}, {33, 3}, {36, 3}, {39, 4}, {43, 3}, {46, 3}};
+      for (const auto& blk : blocks) {
+        const Eigen::VectorXd ref = after[0].segment(blk[0], blk[1]);
+        const double diff = (after[1].segment(blk[0], blk[1]) - ref).cwiseAbs().maxCoeff();
+        const double scale = std::max(ref.cwiseAbs().maxCoeff(), 1e-300);
+        EXPECT_LE(diff, kStepTolerance * scale) << what << " entries " << blk[0] << ".." << blk[0] + blk[1] - 1 << ": " << diff;
+        worst = std::max(worst, diff / scale);
+      }
+      std::printf("%s: largest relative difference after one step %.2g\n", what.c_str(), worst);
     }
-    const std::string what = "trial " + std::to_string(trial);
-    double worst = 0.0;
-    ASSERT_TRUE(before[0] == before[1]) << what;
-    const Eigen::VectorXd change = after[0] - before[0];
-    EXPECT_GT(change.cwiseAbs().maxCoeff(), 1e-4) << what;  // the step did something
-    // Per block (positions, rates of each leg; the platform's position, orientation,
-    // velocity, angular velocity) against that block's largest entry.
-    const int blocks[][2] = {{0, 3}, {3, 3}, {6, 3}, {9, 3}, {12, 3}, {15, 3}, {18, 3}, {21, 3}, {24, 3}, {27, 3},
-                             {30, 3}, {33, 3}, {36, 3}, {39, 4}, {43, 3}, {46, 3}};
-    for (const auto& blk : blocks) {
-      const Eigen::VectorXd ref = after[0].segment(blk[0], blk[1]);
-      const double diff = (after[1].segment(blk[0], blk[1]) - ref).cwiseAbs().maxCoeff();
-      const double scale = std::max(ref.cwiseAbs().maxCoeff(), 1e-300);
-      EXPECT_LE(diff, kStepTolerance * scale) << what << " entries " << blk[0] << ".." << blk[0] + blk[1] - 1 << ": " << diff;
-      worst = std::max(worst, diff / scale);
-    }
-    std::printf("%s: largest relative difference after one step %.2g\n", what.c_str(), worst);
   }
 }
 
@@ -311,6 +315,11 @@ TEST(ExplicitPointConstraint, RefusesWhatItCannotRepresent) {
   EXPECT_EQ(parseSolverRowAlgebra("explicit"), SolverRowAlgebra::kExplicit);
   EXPECT_EQ(parseSolverRowAlgebra("bullet"), SolverRowAlgebra::kBullet);
   EXPECT_THROW(parseSolverRowAlgebra("fast"), std::invalid_argument);
+  // The SDF build adds the generic mechanism's constraints: the option is refused there.
+  StewartModelOptions mo;
+  mo.solver_rows = SolverRowAlgebra::kExplicit;
+  World sdf_world(WorldConfig{});
+  EXPECT_THROW(StewartModel(g, std::string(FBSIM_ASSETS_DIR) + "/stewart/mathworks.sdf", sdf_world, mo), ModelError);
 }
 
 }  // namespace
