@@ -1001,10 +1001,28 @@ Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
 }
 
 void LoopClosure::updateSolverRows() {
-  positionsInto(q_scratch_);
-  if (solver_valid_ && q_scratch_.size() == solver_q_.size() &&
-      std::memcmp(q_scratch_.data(), solver_q_.data(), solver_q_.size() * sizeof(double)) == 0)
-    return;
+  // The bodies at the last formation's positions (positionsInto's layout, bit for bit),
+  // compared entry by entry without building the vector: the check runs once per
+  // constraint and step.
+  auto atFormationPositions = [&]() {
+    const std::vector<double>& q = solver_q_;
+    std::size_t i = 0;
+    auto same = [&](double x) { return i < q.size() && std::memcmp(&x, &q[i++], sizeof(double)) == 0; };
+    for (const auto& body : bodies_) {
+      const btMultiBody& b = *body.body;
+      if (!b.hasFixedBase()) {
+        const btVector3& p = b.getBasePos();
+        const btQuaternion& r = b.getWorldToBaseRot();
+        if (!same(p.x()) || !same(p.y()) || !same(p.z()) || !same(r.x()) || !same(r.y()) || !same(r.z()) ||
+            !same(r.w()))
+          return false;
+      }
+      for (int l = 0; l < b.getNumLinks(); ++l)
+        if (b.getLink(l).m_dofCount == 1 && !same(b.getJointPos(l))) return false;
+    }
+    return i == q.size();
+  };
+  if (solver_valid_ && atFormationPositions()) return;
   // The frames of Bullet's forward kinematics at the step start (run in its articulated-
   // body pass before the solver creates the rows), with every body's M^-1.
   refreshExplicit(false, true);
@@ -1012,24 +1030,39 @@ void LoopClosure::updateSolverRows() {
   // next direct solve no longer has the matrices it was formed with.
   factor_valid_ = false;
   explicitJacobianInto(solver_J_);
-  // M^-1 J^T body by body: the rows of each constraint touch its two bodies' columns only.
+  // M^-1 J^T body by body: the rows of each constraint touch its two bodies' columns only
+  // (the other entries stay zero from the sizing).
   if (solver_MinvJt_.rows() != n_ || solver_MinvJt_.cols() != rows_) solver_MinvJt_.setZero(n_, rows_);
+  double Jb[6 * 64], Ab[6 * 64];  // one constraint's rows (at most 6) on one body
   for (std::size_t k = 0; k < constraints_.size(); ++k) {
     const int sides[2] = {constraint_bodies_[k].first, constraint_bodies_[k].second};
+    const int r0 = row_offset_[k], mb = row_offset_[k + 1] - r0;
     for (int side = 0; side < 2; ++side) {
       if (side == 1 && sides[1] == sides[0]) break;
       const Body& body = bodies_[static_cast<std::size_t>(sides[side])];
       const double* Minv = frames_[static_cast<std::size_t>(sides[side])].Minv.data();
       const int s = body.size, o = body.offset;
-      for (int r = row_offset_[k]; r < row_offset_[k + 1]; ++r)
-        for (int i = 0; i < s; ++i) {
-          double x = 0.0;
-          for (int j = 0; j < s; ++j) x += Minv[i * s + j] * solver_J_(r, o + j);
-          solver_MinvJt_(o + i, r) = x;
-        }
+      if (s > 64) {  // (no such body in the project's models; the plain loop then)
+        for (int r = r0; r < r0 + mb; ++r)
+          for (int i = 0; i < s; ++i) {
+            double x = 0.0;
+            for (int j = 0; j < s; ++j) x += Minv[i * s + j] * solver_J_(r, o + j);
+            solver_MinvJt_(o + i, r) = x;
+          }
+        continue;
+      }
+      for (int a = 0; a < mb; ++a)
+        for (int j = 0; j < s; ++j) Jb[a * s + j] = solver_J_(r0 + a, o + j);
+      switch (s) {
+        case 3: bodyMinvJt<3>(Minv, Jb, Ab, mb, s); break;
+        case 6: bodyMinvJt<6>(Minv, Jb, Ab, mb, s); break;
+        default: bodyMinvJt<0>(Minv, Jb, Ab, mb, s); break;
+      }
+      for (int a = 0; a < mb; ++a)
+        for (int i = 0; i < s; ++i) solver_MinvJt_(o + i, r0 + a) = Ab[a * s + i];
     }
   }
-  solver_q_.swap(q_scratch_);
+  positionsInto(solver_q_);
   solver_valid_ = true;
   ++solver_formations_;
 }
