@@ -1177,35 +1177,16 @@ Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
 }
 
 void LoopClosure::updateSolverRows() {
-  // The bodies at the last formation's positions (positionsInto's layout, bit for bit),
-  // compared entry by entry without building the vector: the check runs once per
-  // constraint and step.
-  auto atFormationPositions = [&]() {
-    const std::vector<double>& q = solver_q_;
-    std::size_t i = 0;
-    auto same = [&](double x) { return i < q.size() && std::memcmp(&x, &q[i++], sizeof(double)) == 0; };
-    for (const auto& body : bodies_) {
-      const btMultiBody& b = *body.body;
-      if (!b.hasFixedBase()) {
-        const btVector3& p = b.getBasePos();
-        const btQuaternion& r = b.getWorldToBaseRot();
-        if (!same(p.x()) || !same(p.y()) || !same(p.z()) || !same(r.x()) || !same(r.y()) || !same(r.z()) ||
-            !same(r.w()))
-          return false;
-      }
-      for (int l = 0; l < b.getNumLinks(); ++l)
-        if (b.getLink(l).m_dofCount == 1 && !same(b.getJointPos(l))) return false;
-    }
-    return i == q.size();
-  };
-  if (solver_valid_ && atFormationPositions()) return;
+  if (solver_valid_ && atPositions(solver_q_)) return;
   // The frames of Bullet's forward kinematics at the step start (run in its articulated-
   // body pass before the solver creates the rows), with every body's M^-1.
   refreshExplicit(false, true);
   // refreshExplicit rewrote every body's M^-1: a factorisation kept by project() for the
   // next direct solve no longer has the matrices it was formed with.
   factor_valid_ = false;
-  explicitJacobianInto(solver_J_);
+  // J: the one the last projection left at these very positions (the same frames, so the
+  // same numbers), else formed.
+  if (!(solver_J_kept_ && atPositions(solver_J_q_))) explicitJacobianInto(solver_J_);
   // M^-1 J^T body by body: the rows of each constraint touch its two bodies' columns only
   // (the other entries stay zero from the sizing).
   if (solver_MinvJt_.rows() != n_ || solver_MinvJt_.cols() != rows_) solver_MinvJt_.setZero(n_, rows_);
@@ -1257,13 +1238,26 @@ void LoopClosure::positionsInto(std::vector<double>& q) const {
   }
 }
 
-bool LoopClosure::atFactorPositions() const {
-  if (!factor_valid_) return false;
-  positionsInto(q_scratch_);
-  // Bit for bit: the kept matrices are those of exactly these coordinates.
-  return q_scratch_.size() == factor_q_.size() &&
-         std::memcmp(q_scratch_.data(), factor_q_.data(), factor_q_.size() * sizeof(double)) == 0;
+bool LoopClosure::atPositions(const std::vector<double>& q) const {
+  // positionsInto's layout, bit for bit, compared entry by entry without building the
+  // vector (the kept matrices are those of exactly these coordinates).
+  std::size_t i = 0;
+  auto same = [&](double x) { return i < q.size() && std::memcmp(&x, &q[i++], sizeof(double)) == 0; };
+  for (const auto& body : bodies_) {
+    const btMultiBody& b = *body.body;
+    if (!b.hasFixedBase()) {
+      const btVector3& p = b.getBasePos();
+      const btQuaternion& r = b.getWorldToBaseRot();
+      if (!same(p.x()) || !same(p.y()) || !same(p.z()) || !same(r.x()) || !same(r.y()) || !same(r.z()) || !same(r.w()))
+        return false;
+    }
+    for (int l = 0; l < b.getNumLinks(); ++l)
+      if (b.getLink(l).m_dofCount == 1 && !same(b.getJointPos(l))) return false;
+  }
+  return i == q.size();
 }
+
+bool LoopClosure::atFactorPositions() const { return factor_valid_ && atPositions(factor_q_); }
 
 void LoopClosure::keepFactorisation() {
   positionsInto(factor_q_);
@@ -1426,6 +1420,13 @@ LoopProjectionReport LoopClosure::project(LoopProjection mode) {
     fillMinvJt();
   }
   report.position_error_after = err;
+  // J_ now belongs to the final positions: the next step's solver rows (updateSolverRows)
+  // take it instead of forming it again, if they are in use and the bodies do not move.
+  solver_J_kept_ = explicit_algebra && all_active_ && solver_formations_ > 0;
+  if (solver_J_kept_) {
+    solver_J_ = J_;
+    positionsInto(solver_J_q_);
+  }
   if (all_active_) {
     velocitiesInto(v_);
     jTimes(v_, Jv_);

@@ -334,6 +334,7 @@ class LoopClosure {
   // The stacked positions as stored by Bullet (base position and orientation of a
   // floating body, joint coordinates), for the bit-for-bit check of factor_q_.
   void positionsInto(std::vector<double>& q) const;
+  bool atPositions(const std::vector<double>& q) const;  // the bodies are at q, bit for bit
   bool atFactorPositions() const;
   void keepFactorisation();  // J_, MinvJt_, L_, d_, phi_ are those of the current positions
 
@@ -395,13 +396,15 @@ class LoopClosure {
   // (with M^-1 of these positions, the active rows) and phi_factor_ belong to the
   // positions factor_q_.
   std::vector<double> factor_q_;
-  mutable std::vector<double> q_scratch_;
   Eigen::VectorXd phi_factor_;
   bool factor_valid_ = false;
   // updateSolverRows: J and M^-1 J^T of every row, the positions they belong to.
   Eigen::MatrixXd solver_J_, solver_MinvJt_;
   std::vector<double> solver_q_;
   bool solver_valid_ = false;
+  // project()'s J at its final positions solver_J_q_, kept in solver_J_ for the next rows.
+  std::vector<double> solver_J_q_;
+  bool solver_J_kept_ = false;
   long solver_formations_ = 0;
   // Block-arrow structure (findStructure): the hub body (6 coordinates) or -1, and its
   // legs (3 coordinates, 3 rows each) with their blocks of the structured solve.

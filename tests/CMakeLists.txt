@@ -24,7 +24,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cli_failure_tests.cmake)
 # that differ from the defaults (so a key the writer drops or the reader ignores shows).
 set(FBSIM_ROUNDTRIP_OUT ${CMAKE_CURRENT_BINARY_DIR}/print_config_roundtrip)
 add_test(NAME stewart_print_config_roundtrip COMMAND ${CMAKE_COMMAND} -DFBSIM_BIN=$<TARGET_FILE:stewart>
-  "-DFBSIM_ARGS=--t-end;0.02;--gain-set;scaled;--run;tcac;--set;tcac.L_P1=2e5;--set;tcac.adaptation.phi_lo=[1010,63,32];--set;model_check.t_end=0.05;--set;model_check.settle_time=0.01;--set;solver_rows=explicit"
+  "-DFBSIM_ARGS=--t-end;0.02;--gain-set;scaled;--run;tcac;--set;tcac.L_P1=2e5;--set;tcac.adaptation.phi_lo=[1010,63,32];--set;model_check.t_end=0.05;--set;model_check.settle_time=0.01;--set;solver_rows=bullet"
   -DFBSIM_QUIET=--quiet -DFBSIM_WORK=${FBSIM_ROUNDTRIP_OUT}/stewart -P ${CMAKE_CURRENT_SOURCE_DIR}/print_config_roundtrip.cmake)
 add_test(NAME arm3_coupled_print_config_roundtrip COMMAND ${CMAKE_COMMAND} -DFBSIM_BIN=$<TARGET_FILE:arm3_coupled>
   "-DFBSIM_ARGS=--t-end;0.3;--controller;nnac;--set;evaluation.t_start=0.1;--set;controller.k1=7;--set;rbf.nodes=5"

@@ -191,12 +191,15 @@ struct StewartScenarioConfig {
   /// solver alone, "positions" projects positions only. The drift a Bullet step leaves
   /// before the projection is measured and reported.
   engine::LoopProjection loop_projection = engine::LoopProjection::kPositionsAndVelocities;
-  /// How the six platform joints' rows for Bullet's solver are formed: "bullet"
-  /// (btMultiBodyPoint2Point, one articulated-body pass per row and side) or "explicit"
-  /// (the same rows, M^-1 J^T from the loop closure's explicit algebra once per step,
-  /// engine/explicit_point_constraint.hpp). Unused by the "direct" solver; "explicit"
-  /// needs model_file empty.
-  engine::SolverRowAlgebra solver_rows = engine::SolverRowAlgebra::kBullet;
+  /// How the six platform joints' rows for Bullet's solver are formed: "explicit" (the
+  /// default: btMultiBodyPoint2Point's rows, with M^-1 J^T from the loop closure's
+  /// explicit algebra once per step, engine/explicit_point_constraint.hpp) or "bullet"
+  /// (btMultiBodyPoint2Point itself, one articulated-body pass per row and side). The two
+  /// agree to rounding (rows to ~1e-15 relative, tests/test_explicit_point_constraint.cpp;
+  /// outputs docs/performance.md, "Fourth pass"); CHOSEN "explicit" for speed (the step
+  /// 1.13x fewer instructions). Unused by the "direct" solver, and with model_file (the
+  /// SDF build's joints are its mechanism's own constraints).
+  engine::SolverRowAlgebra solver_rows = engine::SolverRowAlgebra::kExplicit;
   /// CHOSEN: a run is stopped (and reported as stopped) when the loop-closure error
   /// exceeds this [m] (the target is 1e-6 m; 1e-3 m means the chain has come apart), when
   /// |q - qd| exceeds divergence_limit in any axis, when the platform centre goes below the

@@ -137,7 +137,9 @@ StewartRunResult runStewart(const StewartScenarioConfig& config, const std::stri
   // joint limit violated at t = 0 would yank the legs and tear the chain apart).
   mo.enforce_leg_limits = config.enforce_leg_limits || config.leg_stroke_limits;
   mo.leg_stroke_limits = config.leg_stroke_limits;
-  mo.solver_rows = config.solver_rows;
+  // (An SDF model's joints are its mechanism's own constraints: the key applies to the
+  // hand-built chain only, as its documentation says.)
+  mo.solver_rows = config.model_file.empty() ? config.solver_rows : engine::SolverRowAlgebra::kBullet;
   if (!config.model_file.empty() && config.fault == StewartFault::kPlatformInertia)
     throw ConfigError("config: 'fault': platform_inertia changes the hand-built plant; it cannot be combined with "
                       "'model_file'");
