@@ -129,8 +129,10 @@ BENCHMARK(BM_StewartScenarioStepBulletRows)
     ->Args({kSI, 5, 8, 1, 2})
     ->Args({kSI, 10, 8, 1, 2})
     ->Unit(benchmark::kMillisecond);
-// The scenario's setting and 10 iterations, with the explicit solver rows.
+// The scenario's setting (its default rows since the fourth pass), positions only, and 10
+// iterations, with the explicit solver rows.
 BENCHMARK(BM_StewartScenarioStepExplicitRows)
+    ->Args({kSI, 5, 8, 1, 1})
     ->Args({kSI, 5, 8, 1, 2})
     ->Args({kSI, 10, 8, 1, 2})
     ->Args({kMLCP, 10, 8, 1, 2})
