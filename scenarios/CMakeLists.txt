@@ -2,7 +2,8 @@
 file(GLOB FBSIM_SCENARIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
 add_library(fbsim_scenario STATIC ${FBSIM_SCENARIO_SOURCES})
 target_include_directories(fbsim_scenario PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(fbsim_scenario PUBLIC fbsim_engine fbsim_render fbsim_control fbsim_parsers CLI11::CLI11)
+find_package(Threads REQUIRED)
+target_link_libraries(fbsim_scenario PUBLIC fbsim_engine fbsim_render fbsim_control fbsim_parsers CLI11::CLI11 Threads::Threads)
 target_compile_definitions(fbsim_scenario PUBLIC FBSIM_SCRIPTS_DIR="${FBSIM_SCRIPTS_DIR}")
 fbsim_target_warnings(fbsim_scenario)
 

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -691,6 +692,42 @@ TEST(CsvWriter, RowSizeChecked) {
   csv.row({1.0, 2.0});
   csv.close();
   EXPECT_EQ(readFile(file), "a,b\n1,2\n");  // the refused rows wrote nothing
+}
+
+TEST(CsvWriter, ManyRowsKeepTheirOrderAndText) {
+  // Rows are formatted on the writer's thread in blocks: 1000 rows (several blocks and a
+  // partial last one) must give the text of formatting each row in order.
+  const TempDir tmp;
+  const fs::path file = tmp.path() / "data.csv";
+  std::string expected = "t,x,y\n";
+  {
+    CsvWriter csv(file, {"t", "x", "y"});
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1e3, 1e3);
+    for (int k = 0; k < 1000; ++k) {
+      const std::vector<double> row{1e-3 * k, u(rng), u(rng) * 1e-9};
+      csv.row(row);
+      for (std::size_t i = 0; i < row.size(); ++i) expected += (i ? "," : "") + formatNumber(row[i]);
+      expected += "\n";
+    }
+    csv.close();
+  }
+  EXPECT_EQ(readFile(file), expected);
+  // Destroyed without close() (a failed run): no hang, no exception.
+  { CsvWriter csv(tmp.path() / "dropped.csv", {"a"}); csv.row({1.0}); }
+}
+
+TEST(CsvWriter, WriteErrorIsReported) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  // Writes to /dev/full fail (ENOSPC): row() or close() must say so, naming the file.
+  CsvWriter csv("/dev/full", {"a", "b"});
+  try {
+    for (int k = 0; k < 100000; ++k) csv.row({1.0 * k, 2.0});
+    csv.close();
+    FAIL() << "no error reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full: write failed"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CsvWriter, UnopenablePathThrows) {

@@ -585,14 +585,24 @@ std::string checkOutputDestination(const std::filesystem::path& destination) {
   }
 }
 
+void appendNumber(std::string& out, double value) {
+  if (std::isnan(value)) {
+    out += "nan";
+  } else if (std::isinf(value)) {
+    out += value > 0 ? "inf" : "-inf";
+  } else {
+    // Shortest-form printing of "%.12g" through std::to_chars: the same text as snprintf,
+    // several times faster (data.csv is written every step).
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), value == 0.0 ? 0.0 : value, std::chars_format::general, 12);
+    out.append(buf, res.ptr);
+  }
+}
+
 std::string formatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  // Shortest-form printing of "%.12g" through std::to_chars: the same text as snprintf,
-  // several times faster (data.csv is written every step).
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof(buf), value == 0.0 ? 0.0 : value, std::chars_format::general, 12);
-  return std::string(buf, res.ptr);
+  std::string s;
+  appendNumber(s, value);
+  return s;
 }
 
 double roundForOutput(double value) {
@@ -609,6 +619,21 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
   if (!out_) throw std::runtime_error(path.string() + ": cannot open for writing");
   for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i];
   out_ << '\n';
+  block_.reserve(kRowsPerBlock * columns_.size());
+  writer_ = std::thread([this] { writeBlocks(); });
+}
+
+CsvWriter::~CsvWriter() { stopWriter(true); }
+
+void CsvWriter::stopWriter(bool drop_pending) {
+  if (!writer_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (drop_pending) pending_.clear();
+    stop_ = true;
+  }
+  changed_.notify_all();
+  writer_.join();
 }
 
 void CsvWriter::row(const std::vector<double>& values) {
@@ -616,18 +641,67 @@ void CsvWriter::row(const std::vector<double>& values) {
   if (values.size() != columns_.size())
     throw std::invalid_argument(path_.string() + ": row has " + std::to_string(values.size()) + " values, expected " +
                                 std::to_string(columns_.size()));
-  line_.clear();
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (i) line_ += ',';
-    line_ += formatNumber(values[i]);
+  if (failed_.load(std::memory_order_relaxed)) throw std::runtime_error(path_.string() + ": write failed");
+  if (!writer_.joinable()) throw std::logic_error(path_.string() + ": row after close");
+  block_.insert(block_.end(), values.begin(), values.end());
+  if (block_.size() >= kRowsPerBlock * columns_.size()) submitBlock();
+}
+
+void CsvWriter::submitBlock() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return pending_.size() < kMaxPendingBlocks; });
+  pending_.push_back(std::move(block_));
+  if (spare_.empty()) {
+    block_ = {};
+    block_.reserve(kRowsPerBlock * columns_.size());
+  } else {
+    block_ = std::move(spare_.back());
+    spare_.pop_back();
   }
-  line_ += '\n';
-  out_ << line_;
+  lock.unlock();
+  changed_.notify_all();
+}
+
+void CsvWriter::writeBlocks() {
+  std::string text;
+  const std::size_t n = columns_.size();
+  for (;;) {
+    std::vector<double> block;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return !pending_.empty() || stop_; });
+      if (pending_.empty()) return;  // stop_, and every block written
+      block = std::move(pending_.front());
+      pending_.pop_front();
+    }
+    changed_.notify_all();  // a row() waiting for room
+    try {
+      text.clear();
+      for (std::size_t r = 0; r + n <= block.size(); r += n) {
+        for (std::size_t i = 0; i < n; ++i) {
+          if (i) text += ',';
+          appendNumber(text, block[r + i]);
+        }
+        text += '\n';
+      }
+      out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+      if (!out_) failed_.store(true, std::memory_order_relaxed);
+    } catch (...) {  // (bad_alloc: the file is then incomplete, which close() reports)
+      failed_.store(true, std::memory_order_relaxed);
+    }
+    block.clear();
+    const std::lock_guard<std::mutex> lock(mutex_);
+    spare_.push_back(std::move(block));
+  }
 }
 
 void CsvWriter::close() {
+  if (writer_.joinable()) {
+    if (!block_.empty()) submitBlock();
+    stopWriter(false);
+  }
   out_.flush();
-  if (!out_) throw std::runtime_error(path_.string() + ": write failed");
+  if (failed_.load() || !out_) throw std::runtime_error(path_.string() + ": write failed");
   out_.close();
 }
 

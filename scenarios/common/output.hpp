@@ -27,11 +27,16 @@
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/interrupt.hpp"
 
+#include <atomic>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fbsim::scenario {
@@ -101,23 +106,49 @@ std::string checkOutputDestination(const std::filesystem::path& destination);
 
 /// Formats a double with 12 significant digits ("nan", "inf" spelled out).
 std::string formatNumber(double value);
+/// formatNumber's text appended to `out` (no temporary string: data.csv's rows).
+void appendNumber(std::string& out, double value);
 
+/// data.csv of a run: one row per step. The rows are formatted and written on a thread of
+/// the writer's own (formatting 12 significant digits costs about a tenth of a Stewart
+/// step), in blocks of rows handed over from the run loop; the file's bytes are those of
+/// formatting each row in order on the caller's thread.
 class CsvWriter {
  public:
   /// @throws std::runtime_error when the file cannot be opened; Interrupted.
   CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns);
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  /// Without close(): stops the writer thread; rows not yet written are dropped (a run
+  /// that failed: its staged folder is discarded).
+  ~CsvWriter();
   /// @throws std::invalid_argument when the row has the wrong number of values;
+  ///         std::runtime_error when an earlier block could not be written;
   ///         Interrupted when SIGINT / SIGTERM arrived (the poll of the run loops).
   void row(const std::vector<double>& values);
   [[nodiscard]] std::size_t columns() const { return columns_.size(); }
-  /// Flushes and closes; @throws std::runtime_error on a write error.
+  /// Writes the remaining rows, flushes and closes; @throws std::runtime_error on a write
+  /// error.
   void close();
 
  private:
+  static constexpr std::size_t kRowsPerBlock = 128;
+  static constexpr std::size_t kMaxPendingBlocks = 4;
+  void submitBlock();  // hands block_ to the writer (waits while kMaxPendingBlocks wait)
+  void writeBlocks();  // the writer thread
+  void stopWriter(bool drop_pending);
+
   std::filesystem::path path_;
   std::vector<std::string> columns_;
-  std::ofstream out_;
-  std::string line_;
+  std::ofstream out_;  // the writer thread's after the header
+  std::vector<double> block_;  // rows being filled, row-major
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::vector<double>> pending_;  // filled blocks, oldest first
+  std::vector<std::vector<double>> spare_;   // written blocks, for reuse
+  bool stop_ = false;
+  std::atomic<bool> failed_{false};
+  std::thread writer_;
 };
 
 /// Writes JSON with two-space indent and a final newline. @throws std::runtime_error;
