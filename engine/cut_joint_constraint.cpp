@@ -1,19 +1,9 @@
 #include "engine/cut_joint_constraint.hpp"
 
 #include "engine/bullet_conversions.hpp"
-
-#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include "engine/island.hpp"
 
 namespace fbsim::engine {
-namespace {
-
-int islandOf(const btMultiBody* body, int link) {
-  if (!body) return -1;
-  const btMultiBodyLinkCollider* col = link < 0 ? body->getBaseCollider() : body->getLink(link).m_collider;
-  return col ? col->getIslandTag() : -1;
-}
-
-}  // namespace
 
 CutJointConstraint::CutJointConstraint(const LoopConstraint& joint)
     : btMultiBodyConstraint(joint.body_a, joint.body_b, joint.link_a, joint.link_b, rowCount(joint.kind), false,

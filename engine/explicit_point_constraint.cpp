@@ -1,8 +1,7 @@
 #include "engine/explicit_point_constraint.hpp"
 
 #include "engine/bullet_conversions.hpp"
-
-#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include "engine/island.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -10,12 +9,6 @@
 
 namespace fbsim::engine {
 namespace {
-
-int islandOf(const btMultiBody* body, int link) {
-  if (!body) return -1;
-  const btMultiBodyLinkCollider* col = link < 0 ? body->getBaseCollider() : body->getLink(link).m_collider;
-  return col ? col->getIslandTag() : -1;
-}
 
 const LoopConstraint& checkedConstraint(const LoopClosure* loops, int index) {
   if (!loops) throw std::invalid_argument("ExplicitPointConstraint: no loop closure");
