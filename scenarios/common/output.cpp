@@ -619,8 +619,16 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
   if (!out_) throw std::runtime_error(path.string() + ": cannot open for writing");
   for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i];
   out_ << '\n';
-  block_.reserve(kRowsPerBlock * columns_.size());
+  const std::size_t block_size = kRowsPerBlock * columns_.size();
+  block_.reserve(block_size);
+  spare_.resize(kMaxPendingBlocks + 1);
+  for (auto& b : spare_) b.reserve(block_size);
+  spare_.reserve(kMaxPendingBlocks + 2);
   writer_ = std::thread([this] { writeBlocks(); });
+  // The thread's start-up allocations (its text buffer, the allocator's per-thread cache)
+  // happen before the first row, not at some later step.
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return ready_; });
 }
 
 CsvWriter::~CsvWriter() { stopWriter(true); }
@@ -629,7 +637,7 @@ void CsvWriter::stopWriter(bool drop_pending) {
   if (!writer_.joinable()) return;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (drop_pending) pending_.clear();
+    if (drop_pending) pending_count_ = 0;
     stop_ = true;
   }
   changed_.notify_all();
@@ -649,30 +657,36 @@ void CsvWriter::row(const std::vector<double>& values) {
 
 void CsvWriter::submitBlock() {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return pending_.size() < kMaxPendingBlocks; });
-  pending_.push_back(std::move(block_));
-  if (spare_.empty()) {
-    block_ = {};
-    block_.reserve(kRowsPerBlock * columns_.size());
-  } else {
-    block_ = std::move(spare_.back());
-    spare_.pop_back();
-  }
+  changed_.wait(lock, [&] { return pending_count_ < kMaxPendingBlocks; });
+  pending_[(pending_first_ + pending_count_++) % kMaxPendingBlocks] = std::move(block_);
+  // (Never empty: kMaxPendingBlocks + 2 blocks, of which at most kMaxPendingBlocks wait,
+  // one is being written and this one was just filled.)
+  block_ = std::move(spare_.back());
+  spare_.pop_back();
   lock.unlock();
   changed_.notify_all();
 }
 
 void CsvWriter::writeBlocks() {
-  std::string text;
   const std::size_t n = columns_.size();
+  // A number takes at most 20 characters with its comma ("-1.23456789012e-308,"), so a
+  // block's text never outgrows this.
+  std::string text;
+  text.reserve(kRowsPerBlock * (20 * n + 1));
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ready_ = true;
+  }
+  changed_.notify_all();
   for (;;) {
     std::vector<double> block;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return !pending_.empty() || stop_; });
-      if (pending_.empty()) return;  // stop_, and every block written
-      block = std::move(pending_.front());
-      pending_.pop_front();
+      changed_.wait(lock, [&] { return pending_count_ > 0 || stop_; });
+      if (pending_count_ == 0) return;  // stop_, and every block written
+      block = std::move(pending_[pending_first_]);
+      pending_first_ = (pending_first_ + 1) % kMaxPendingBlocks;
+      --pending_count_;
     }
     changed_.notify_all();  // a row() waiting for room
     try {

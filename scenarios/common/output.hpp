@@ -27,9 +27,9 @@
 #include "scenarios/common/config.hpp"
 #include "scenarios/common/interrupt.hpp"
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -144,8 +144,13 @@ class CsvWriter {
   std::vector<double> block_;  // rows being filled, row-major
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<std::vector<double>> pending_;  // filled blocks, oldest first
-  std::vector<std::vector<double>> spare_;   // written blocks, for reuse
+  // Every block is sized when the writer is made and then only moves between block_, the
+  // pending ring, the writer and the spares (kMaxPendingBlocks + 2 in all: a spare is
+  // always there when block_ is handed over), so no row allocates.
+  std::array<std::vector<double>, kMaxPendingBlocks> pending_;  // filled blocks, a ring
+  std::size_t pending_first_ = 0, pending_count_ = 0;
+  std::vector<std::vector<double>> spare_;  // written blocks, for reuse
+  bool ready_ = false;  // the writer thread has made its own allocations (its text buffer)
   bool stop_ = false;
   std::atomic<bool> failed_{false};
   std::thread writer_;
