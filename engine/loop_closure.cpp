@@ -222,6 +222,13 @@ LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjection
     f.mass_turns.assign(size, 0);
     frames_.push_back(std::move(f));
   }
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    const auto [a, b] = constraint_bodies_[k];
+    for (int r = row_offset_[k]; r < row_offset_[k + 1]; ++r) {
+      frames_[static_cast<std::size_t>(a)].all_rows.push_back(r);
+      if (b != a) frames_[static_cast<std::size_t>(b)].all_rows.push_back(r);
+    }
+  }
   updateBodyRows();
 }
 
@@ -372,12 +379,7 @@ void LoopClosure::residualFromFramesInto(Eigen::VectorXd& phi) const {
     const auto& c = constraints_[k];
     const BodyFrames& fa = frames_[static_cast<std::size_t>(constraint_bodies_[k].first)];
     const BodyFrames& fb = frames_[static_cast<std::size_t>(constraint_bodies_[k].second)];
-    const auto ua = static_cast<std::size_t>(c.link_a), ub = static_cast<std::size_t>(c.link_b);
-    const Eigen::Vector3d pa = c.link_a < 0 ? Eigen::Vector3d(fa.c_base + fa.R_base * c.pivot_a)
-                                            : Eigen::Vector3d(fa.c[ua] + fa.R[ua] * c.pivot_a);
-    const Eigen::Vector3d pb = c.link_b < 0 ? Eigen::Vector3d(fb.c_base + fb.R_base * c.pivot_b)
-                                            : Eigen::Vector3d(fb.c[ub] + fb.R[ub] * c.pivot_b);
-    phi.segment<3>(row_offset_[k]) = pa - pb;
+    phi.segment<3>(row_offset_[k]) = fa.pointWorld(c.link_a, c.pivot_a) - fb.pointWorld(c.link_b, c.pivot_b);
   }
 }
 
@@ -762,9 +764,7 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
         const int link = side == 0 ? c.link_a : c.link_b;
         // The pivot from the frames just read (the same point as pivotWorld, one rotation
         // instead of Bullet's walk down the chain).
-        const Eigen::Vector3d& pivot = side == 0 ? c.pivot_a : c.pivot_b;
-        const auto ul = static_cast<std::size_t>(link);
-        pointJacobian(bi, link, link < 0 ? Eigen::Vector3d(f.c_base + f.R_base * pivot) : Eigen::Vector3d(f.c[ul] + f.R[ul] * pivot));
+        pointJacobian(bi, link, f.pointWorld(link, side == 0 ? c.pivot_a : c.pivot_b));
         const double sign = side == 0 ? 1.0 : -1.0;
         for (int j = 0; j < body.size; ++j) {
           const Eigen::Vector3d& jv = f.jv[static_cast<std::size_t>(j)];
@@ -838,27 +838,31 @@ void bodyW(const double* Jb, const double* Ab, const int* rows, int mb, double* 
 
 }  // namespace
 
-void LoopClosure::explicitMinvJt() {
+void LoopClosure::explicitMinvJt() { minvJtInto(J_, &BodyFrames::rows, MinvJt_); }
+
+void LoopClosure::minvJtInto(const Eigen::MatrixXd& Jm, std::vector<int> BodyFrames::*body_rows,
+                             Eigen::MatrixXd& out) {
   // Per body b with rows R_b and columns C_b: A_b = J(R_b, C_b) M_b^-1 (M_b^-1 applied from
   // the right as M^-1 J^T's transpose), and M^-1 J^T (C_b, R_b) = A_b^T; the rest is zero.
-  const auto m = J_.rows();
+  const auto m = Jm.rows();
   // Every entry of M^-1 J^T in a body's columns and rows is written below and every other
   // one is zero: zeroed when sized (Bullet's row algebra, the other writer, zeroes too).
-  if (MinvJt_.rows() != n_ || MinvJt_.cols() != m) MinvJt_.setZero(n_, m);
-  const double* J = J_.data();
-  double* MJ = MinvJt_.data();
+  if (out.rows() != n_ || out.cols() != m) out.setZero(n_, m);
+  const double* J = Jm.data();
+  double* MJ = out.data();
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     const Body& body = bodies_[k];
     BodyFrames& f = frames_[k];
+    const std::vector<int>& rows = f.*body_rows;
     const int s = body.size, o = body.offset;
-    const auto mb = static_cast<int>(f.rows.size());
+    const auto mb = static_cast<int>(rows.size());
     f.Jb.resize(static_cast<std::size_t>(mb * s));
     f.Ab.resize(static_cast<std::size_t>(mb * s));
     double* Jb = f.Jb.data();
     double* Ab = f.Ab.data();
     const double* Minv = f.Minv.data();
     for (int a = 0; a < mb; ++a) {
-      const auto r = f.rows[static_cast<std::size_t>(a)];
+      const auto r = rows[static_cast<std::size_t>(a)];
       for (int j = 0; j < s; ++j) Jb[a * s + j] = J[r + (o + j) * m];
     }
     switch (s) {
@@ -867,7 +871,7 @@ void LoopClosure::explicitMinvJt() {
       default: bodyMinvJt<0>(Minv, Jb, Ab, mb, s); break;
     }
     for (int a = 0; a < mb; ++a) {
-      const auto r = f.rows[static_cast<std::size_t>(a)];
+      const auto r = rows[static_cast<std::size_t>(a)];
       for (int i = 0; i < s; ++i) MJ[(o + i) + r * n_] = Ab[a * s + i];
     }
   }
@@ -1187,38 +1191,8 @@ void LoopClosure::updateSolverRows() {
   // J: the one the last projection left at these very positions (the same frames, so the
   // same numbers), else formed.
   if (!(solver_J_kept_ && atPositions(solver_J_q_))) explicitJacobianInto(solver_J_);
-  // M^-1 J^T body by body: the rows of each constraint touch its two bodies' columns only
-  // (the other entries stay zero from the sizing).
-  if (solver_MinvJt_.rows() != n_ || solver_MinvJt_.cols() != rows_) solver_MinvJt_.setZero(n_, rows_);
-  double Jb[6 * 64], Ab[6 * 64];  // one constraint's rows (at most 6) on one body
-  for (std::size_t k = 0; k < constraints_.size(); ++k) {
-    const int sides[2] = {constraint_bodies_[k].first, constraint_bodies_[k].second};
-    const int r0 = row_offset_[k], mb = row_offset_[k + 1] - r0;
-    for (int side = 0; side < 2; ++side) {
-      if (side == 1 && sides[1] == sides[0]) break;
-      const Body& body = bodies_[static_cast<std::size_t>(sides[side])];
-      const double* Minv = frames_[static_cast<std::size_t>(sides[side])].Minv.data();
-      const int s = body.size, o = body.offset;
-      if (s > 64) {  // (no such body in the project's models; the plain loop then)
-        for (int r = r0; r < r0 + mb; ++r)
-          for (int i = 0; i < s; ++i) {
-            double x = 0.0;
-            for (int j = 0; j < s; ++j) x += Minv[i * s + j] * solver_J_(r, o + j);
-            solver_MinvJt_(o + i, r) = x;
-          }
-        continue;
-      }
-      for (int a = 0; a < mb; ++a)
-        for (int j = 0; j < s; ++j) Jb[a * s + j] = solver_J_(r0 + a, o + j);
-      switch (s) {
-        case 3: bodyMinvJt<3>(Minv, Jb, Ab, mb, s); break;
-        case 6: bodyMinvJt<6>(Minv, Jb, Ab, mb, s); break;
-        default: bodyMinvJt<0>(Minv, Jb, Ab, mb, s); break;
-      }
-      for (int a = 0; a < mb; ++a)
-        for (int i = 0; i < s; ++i) solver_MinvJt_(o + i, r0 + a) = Ab[a * s + i];
-    }
-  }
+  // M^-1 J^T body by body over every row touching the body (active or not).
+  minvJtInto(solver_J_, &BodyFrames::all_rows, solver_MinvJt_);
   positionsInto(solver_q_);
   solver_valid_ = true;
   ++solver_formations_;

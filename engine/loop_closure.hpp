@@ -154,7 +154,7 @@ struct LoopProjectionOptions {
   /// every other body a leg of 3 coordinates touching 3 rows of its own), J M^-1 J^T =
   /// D + U M_hub^-1 U^T is solved by Woodbury through the legs' 3 x 3 blocks D and one
   /// 6 x 6 matrix instead of one dense factorisation: the same solution to rounding.
-  /// Off, another shape, or a leg's block singular: the dense LDL^T.
+  /// Off, another shape, or a leg's block near singular (formStructured): the dense LDL^T.
   bool structured_solve = true;
 };
 
@@ -315,7 +315,11 @@ class LoopClosure {
   void explicitJacobianInto(Eigen::MatrixXd& J) const;
   // The products of the active rows' J_ with the block-diagonal M^-1, by loops over each
   // body's own rows and columns (no dense product over the zero blocks).
-  void explicitMinvJt();                                                // MinvJt_ = M^-1 J_^T
+  void explicitMinvJt();
+  struct BodyFrames;
+  // out = M^-1 J^T of Jm's rows, body by body over the rows `body_rows` lists (rows or
+  // all_rows); the bodies' Jb, Ab keep Jm's blocks and Jb M^-1.
+  void minvJtInto(const Eigen::MatrixXd& Jm, std::vector<int> BodyFrames::*body_rows, Eigen::MatrixXd& out);                                                // MinvJt_ = M^-1 J_^T
   void explicitW();                                                     // W_ = J_ MinvJt_
   void explicitFactor();                                                // W_ = L diag(d) L^T
   void explicitSolve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;  // W_ x = b
@@ -380,7 +384,14 @@ class LoopClosure {
     std::vector<int> mass_col;
     std::vector<Eigen::Vector3d> mass_v, mass_w;
     std::vector<char> mass_turns;
-    std::vector<int> rows;
+    std::vector<int> rows;      // the active rows touching the body (J_'s numbering)
+    std::vector<int> all_rows;  // every row touching it (the stacked numbering, rows_)
+    // A point fixed on `link` (-1: the base), given in its COM frame, in world.
+    [[nodiscard]] Eigen::Vector3d pointWorld(int link, const Eigen::Vector3d& p) const {
+      if (link < 0) return c_base + R_base * p;
+      const auto ul = static_cast<std::size_t>(link);
+      return c[ul] + R[ul] * p;
+    }
     std::vector<double> Jb, Ab;  // J's block of these rows and columns, and Jb M^-1 (row-major)
     // The structured solve's hub: M before its inversion (row-major).
     std::vector<double> Mfull;
