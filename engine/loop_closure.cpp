@@ -1182,15 +1182,18 @@ Eigen::MatrixXd LoopClosure::explicitInverseMassMatrix() {
 
 void LoopClosure::updateSolverRows() {
   if (solver_valid_ && atPositions(solver_q_)) return;
-  // The frames of Bullet's forward kinematics at the step start (run in its articulated-
-  // body pass before the solver creates the rows), with every body's M^-1.
-  refreshExplicit(false, true);
+  // The frames at the step start, with every body's M^-1. When the last projection left
+  // the bodies where they are, the links' cached world transforms are the ones it set (a
+  // world with kinematics on demand does not refresh them, World::setStepKinematicsOnDemand,
+  // and Bullet's pass would give the same bits); otherwise forward kinematics here.
+  const bool projected_here = solver_J_kept_ && atPositions(solver_J_q_);
+  refreshExplicit(!projected_here, true);
   // refreshExplicit rewrote every body's M^-1: a factorisation kept by project() for the
   // next direct solve no longer has the matrices it was formed with.
   factor_valid_ = false;
   // J: the one the last projection left at these very positions (the same frames, so the
   // same numbers), else formed.
-  if (!(solver_J_kept_ && atPositions(solver_J_q_))) explicitJacobianInto(solver_J_);
+  if (!projected_here) explicitJacobianInto(solver_J_);
   // M^-1 J^T body by body over every row touching the body (active or not).
   minvJtInto(solver_J_, &BodyFrames::all_rows, solver_MinvJt_);
   positionsInto(solver_q_);
@@ -1251,8 +1254,10 @@ void LoopClosure::solveVelocities(double dt, double erp) {
     // residual); forming them again from Bullet's frames gives the same numbers.
     phi_ = phi_factor_;
   } else {
-    // The frames are those of Bullet's forward kinematics at the start of its step.
-    refreshExplicit(false, true);
+    // The frames at the start of the step, by forward kinematics here: a world with
+    // kinematics on demand (World::setStepKinematicsOnDemand) has not refreshed the links'
+    // cached transforms since the bodies moved.
+    refreshExplicit(true, true);
     if (all_active_) {
       explicitJacobianInto(J_);
     } else {

@@ -283,6 +283,13 @@ void StewartModel::finishConstruction(World& world, const StewartModelOptions& o
     loops_->setOptions(o);
     world.setDirectSolve([loops = loops_, erp = world.config().erp](double dt) { loops->solveVelocities(dt, erp); });
   }
+  // The platform joints' rows (ExplicitPointConstraint, the direct solve) read the links'
+  // world transforms through loops_, which refreshes them when the bodies have moved: the
+  // step's own forward-kinematics pass is not needed (World keeps it while any other
+  // constraint, such as a stroke limit below, is in the world).
+  if (!mechanism_ &&
+      (options.solver_rows == SolverRowAlgebra::kExplicit || world.config().solver == ConstraintSolverType::kDirect))
+    world.setStepKinematicsOnDemand(true);
   if (options.leg_stroke_limits) {
     for (int i = 0; i < 6; ++i)
       world.addConstraint(std::make_unique<btMultiBodyJointLimitConstraint>(

@@ -8,11 +8,13 @@
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyInplaceSolverIslandCallback.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <BulletDynamics/Featherstone/btMultiBodyMLCPConstraintSolver.h>
 #include <BulletDynamics/MLCPSolvers/btDantzigSolver.h>
 
 #include "engine/bullet_conversions.hpp"
+#include "engine/explicit_point_constraint.hpp"
 
 #include <cmath>
 #include <limits>
@@ -69,10 +71,52 @@ namespace {
 /// v* = v + dt M^-1 (f - h), forces cleared) followed by `solve` instead of the island
 /// building and Bullet's constraint solver; internalSingleStepSimulation then integrates
 /// positions as always.
+///
+/// Kinematics on demand (World::setStepKinematicsOnDemand): solveExternalForces without
+/// its opening forward-kinematics pass, when nothing in the step reads the links' cached
+/// world transforms but LoopClosure, which refreshes them when the bodies have moved.
+/// Everything else it does is done here in the same order with the same calls (Bullet
+/// 3.24's btMultiBodyDynamicsWorld::solveExternalForces, built with
+/// BT_USE_VIRTUAL_CLEARFORCES_AND_GRAVITY as its header defines, so gravity and the
+/// clearing of forces stay where Bullet puts them): the constraints' applied forces
+/// cleared, both constraint lists sorted by island for the island callback and the
+/// solver prepared (Bullet's solver reads them afterwards), then the articulated-body
+/// pass of every awake multibody. A body integrated by RK4 takes Bullet's own path.
 class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
  public:
   using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
   std::function<void(double)> solve;  ///< the direct velocity solve, or empty: Bullet's solver
+  bool kinematics_on_demand = false;  ///< World::setStepKinematicsOnDemand
+
+  void solveExternalForces(btContactSolverInfo& info) override {
+    if (!kinematics_on_demand || !transformsReadThroughLoopClosureOnly()) {
+      btMultiBodyDynamicsWorld::solveExternalForces(info);
+      return;
+    }
+    clearMultiBodyConstraintForces();
+    m_sortedConstraints.resize(m_constraints.size());
+    for (int i = 0; i < m_constraints.size(); ++i) m_sortedConstraints[i] = m_constraints[i];
+    m_sortedConstraints.quickSort(btSortConstraintOnIslandPredicate2());
+    m_sortedMultiBodyConstraints.resize(m_multiBodyConstraints.size());
+    for (int i = 0; i < m_multiBodyConstraints.size(); ++i) m_sortedMultiBodyConstraints[i] = m_multiBodyConstraints[i];
+    m_sortedMultiBodyConstraints.quickSort(btSortMultiBodyConstraintOnIslandPredicate());
+    m_solverMultiBodyIslandCallback->setup(&info, m_sortedConstraints.size() ? &m_sortedConstraints[0] : nullptr,
+                                           m_sortedConstraints.size(),
+                                           m_sortedMultiBodyConstraints.size() ? &m_sortedMultiBodyConstraints[0] : nullptr,
+                                           m_sortedMultiBodyConstraints.size(), getDebugDrawer());
+    m_constraintSolver->prepareSolve(getCollisionWorld()->getNumCollisionObjects(),
+                                     getCollisionWorld()->getDispatcher()->getNumManifolds());
+    for (int i = 0; i < m_multiBodies.size(); ++i) {
+      btMultiBody* body = m_multiBodies[i];
+      if (asleep(*body)) continue;
+      m_scratch_r.resize(body->getNumLinks() + 1);
+      m_scratch_v.resize(body->getNumLinks() + 1);
+      m_scratch_m.resize(body->getNumLinks() + 1);
+      body->computeAccelerationsArticulatedBodyAlgorithmMultiDof(info.m_timeStep, m_scratch_r, m_scratch_v, m_scratch_m,
+                                                                 false, getSolverInfo().m_jointFeedbackInWorldSpace,
+                                                                 getSolverInfo().m_jointFeedbackInJointFrame);
+    }
+  }
 
   void performDiscreteCollisionDetection() override {
     if (m_nonStaticRigidBodies.size() > 0) btMultiBodyDynamicsWorld::performDiscreteCollisionDetection();
@@ -85,6 +129,42 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
     solveExternalForces(info);
     solve(info.m_timeStep);
   }
+
+ private:
+  // Whether the step may leave the cached world transforms alone: every multibody
+  // constraint the project's ExplicitPointConstraint (re-checked when their number
+  // changes; with the direct solve Bullet's constraints are never solved, so any), no
+  // link with joint feedback (the articulated-body pass writes it in world axes from the
+  // cached rotations) and no body integrated by RK4.
+  bool transformsReadThroughLoopClosureOnly() {
+    if (solve) {
+      constraints_own_rows_ = true;
+      checked_constraints_ = -1;
+    } else if (m_multiBodyConstraints.size() != checked_constraints_) {
+      checked_constraints_ = m_multiBodyConstraints.size();
+      constraints_own_rows_ = true;
+      for (int i = 0; i < m_multiBodyConstraints.size(); ++i)
+        constraints_own_rows_ = constraints_own_rows_ &&
+                                dynamic_cast<const ExplicitPointConstraint*>(m_multiBodyConstraints[i]) != nullptr;
+    }
+    if (!constraints_own_rows_) return false;
+    for (int i = 0; i < m_multiBodies.size(); ++i) {
+      const btMultiBody& body = *m_multiBodies[i];
+      if (body.isUsingRK4Integration()) return false;
+      for (int l = 0; l < body.getNumLinks(); ++l)
+        if (body.getLink(l).m_jointFeedback != nullptr) return false;
+    }
+    return true;
+  }
+  // Bullet's test: a body sleeps when its base's or any link's collider does.
+  static bool asleep(const btMultiBody& body) {
+    if (body.getBaseCollider() && body.getBaseCollider()->getActivationState() == ISLAND_SLEEPING) return true;
+    for (int l = 0; l < body.getNumLinks(); ++l)
+      if (body.getLink(l).m_collider && body.getLink(l).m_collider->getActivationState() == ISLAND_SLEEPING) return true;
+    return false;
+  }
+  int checked_constraints_ = -1;
+  bool constraints_own_rows_ = false;
 
  protected:
   void predictUnconstraintMotion(btScalar timeStep) override {
@@ -166,6 +246,8 @@ void World::addIslandCollider(btMultiBody* body, int link) {
   }
   parts_->colliders.push_back(std::move(collider));
 }
+
+void World::setStepKinematicsOnDemand(bool on_demand) { parts_->world->kinematics_on_demand = on_demand; }
 
 btMultiBodyConstraint* World::addConstraint(std::unique_ptr<btMultiBodyConstraint> constraint) {
   btMultiBodyConstraint* raw = constraint.get();

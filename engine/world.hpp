@@ -70,6 +70,17 @@ class World {
   /// any earlier one).
   void setDirectSolve(std::function<void(double dt)> solve);
 
+  /// Bullet's step opens with a forward-kinematics pass that refreshes every link's cached
+  /// world transform (btMultibodyLink::m_cachedWorldTransform). Neither the articulated-
+  /// body pass nor the position integration reads it; constraint rows and joint feedback
+  /// do. A model whose constraint rows read the transforms through LoopClosure (the
+  /// project's ExplicitPointConstraint, the direct solve), which refreshes them itself
+  /// when the bodies have moved since its last refresh, can leave the pass out: set
+  /// `on_demand`. The step still runs the pass whenever the world holds any other
+  /// multibody constraint (Bullet's joint limits, motors and rows read the transforms) or
+  /// a link with joint feedback.
+  void setStepKinematicsOnDemand(bool on_demand);
+
   /// Advances the world by exactly one step of dt.
   /// @throws std::logic_error for kDirect when no solve was given.
   void step();

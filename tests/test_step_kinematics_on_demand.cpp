@@ -1,0 +1,148 @@
+// World::setStepKinematicsOnDemand: the Stewart model's step without Bullet's opening
+// forward-kinematics pass moves the bodies exactly as the step with it, to the bit, also
+// when something moves the bodies between a projection and the next step (the loop
+// closure then refreshes the links' cached transforms itself), and the pass is kept when
+// another constraint in the world reads the transforms.
+
+#include "engine/stewart_model.hpp"
+#include "engine/world.hpp"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLink.h>
+#include <gtest/gtest.h>
+
+#include "stewart_test_support.hpp"
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace fbsim::engine {
+namespace {
+
+using control::StewartVector6;
+using fbsim::testing::stewartPreset;
+
+struct Setting {
+  const char* name;
+  ConstraintSolverType solver;
+  SolverRowAlgebra rows;
+  bool stroke_limits;
+};
+
+// Every body's coordinates and rates, in one vector (compared bit for bit).
+std::vector<double> stateOf(StewartModel& model) {
+  std::vector<double> x;
+  auto add = [&](const btMultiBody& b) {
+    const btVector3& p = b.getBasePos();
+    const btQuaternion& r = b.getWorldToBaseRot();
+    x.insert(x.end(), {p.x(), p.y(), p.z(), r.x(), r.y(), r.z(), r.w()});
+    for (int l = 0; l < b.getNumLinks(); ++l) x.push_back(b.getJointPos(l));
+    for (int j = 0; j < 6 + b.getNumDofs(); ++j) x.push_back(b.getVelocityVector()[j]);
+  };
+  for (int i = 0; i < 6; ++i) add(model.leg(i).bullet());
+  add(model.platform().bullet());
+  return x;
+}
+
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+struct Rig {
+  World world;
+  StewartModel model;
+  StewartVector6 L0;
+  Rig(const Setting& s, bool on_demand)
+      : world(config(s)), model(stewartPreset("mathworks"), world, options(s)), L0(StewartVector6::Zero()) {
+    if (!on_demand) world.setStepKinematicsOnDemand(false);  // the model asks for it
+    StewartVector6 qdot;
+    qdot << 0.1, -0.05, 0.08, 0.2, -0.1, 0.15;
+    model.setTaskState(StewartVector6::Zero(), qdot);
+    L0 = model.legLengths();
+  }
+  static WorldConfig config(const Setting& s) {
+    WorldConfig wc;
+    wc.solver = s.solver;
+    wc.solver_iterations = 5;
+    wc.erp = 0.8;
+    return wc;
+  }
+  static StewartModelOptions options(const Setting& s) {
+    StewartModelOptions mo;
+    mo.solver_rows = s.rows;
+    mo.leg_stroke_limits = s.stroke_limits;
+    return mo;
+  }
+  void step() {
+    model.addLegForces(-2e4 * (model.legLengths() - L0) - 2e3 * model.legRates());
+    world.step();
+    model.projectLoops(LoopProjection::kPositionsAndVelocities);
+  }
+};
+
+const Setting kSettings[] = {
+    {"sequential impulse, explicit rows", ConstraintSolverType::kSequentialImpulse, SolverRowAlgebra::kExplicit, false},
+    {"direct, explicit rows", ConstraintSolverType::kDirect, SolverRowAlgebra::kExplicit, false},
+    {"direct, Bullet's rows", ConstraintSolverType::kDirect, SolverRowAlgebra::kBullet, false},
+    // A stroke limit (btMultiBodyJointLimitConstraint) reads the cached rotations: the
+    // world keeps Bullet's pass, and the result is the same as with it forced.
+    {"sequential impulse, explicit rows, stroke limits", ConstraintSolverType::kSequentialImpulse,
+     SolverRowAlgebra::kExplicit, true},
+};
+
+TEST(StepKinematicsOnDemand, SameMotionToTheBitAsBulletsPassAlsoWhenTheBodiesAreMoved) {
+  for (const Setting& s : kSettings) {
+    Rig lazy(s, true), full(s, false);
+    for (int k = 0; k < 400; ++k) {
+      if (k == 200) {
+        // Moved through Bullet's own interface between a projection and the next step (a
+        // user's code might): the links' cached transforms no longer belong to the
+        // positions, and nothing but the loop closure refreshes them (the chain is opened
+        // by 1e-5 m; the step's projection closes it again).
+        for (Rig* r : {&lazy, &full}) {
+          for (int i = 0; i < 6; ++i) {
+            btMultiBody& b = r->model.leg(i).bullet();
+            for (int l = 0; l < b.getNumLinks(); ++l) b.setJointPos(l, b.getJointPos(l) + 1e-5 * (l + 1));
+          }
+          btMultiBody& p = r->model.platform().bullet();
+          p.setBasePos(p.getBasePos() + btVector3(2e-6, -1e-6, 3e-6));
+        }
+      }
+      lazy.step();
+      full.step();
+      ASSERT_TRUE(sameBits(stateOf(lazy.model), stateOf(full.model))) << s.name << ", step " << k;
+    }
+    EXPECT_LT(lazy.model.loopClosureError(), 1e-12) << s.name;
+  }
+}
+
+TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
+  // A wrong cached transform planted after the projection: the world that skips the pass
+  // and trusts the projection's transforms steps differently, the one running Bullet's
+  // pass overwrites it. (Shows that the equality above is not the pass running anyway.)
+  // With a stroke limit the pass runs in both (the planted transform is overwritten).
+  for (const Setting& s : kSettings) {
+    if (s.solver == ConstraintSolverType::kDirect) continue;  // its kept factors read no frame
+    Rig lazy(s, true), full(s, false);
+    for (int k = 0; k < 50; ++k) {
+      lazy.step();
+      full.step();
+    }
+    for (Rig* r : {&lazy, &full}) {
+      btMultibodyLink& link = r->model.leg(2).bullet().getLink(2);
+      link.m_cachedWorldTransform.setOrigin(link.m_cachedWorldTransform.getOrigin() + btVector3(0.0, 0.0, 0.01));
+    }
+    lazy.step();
+    full.step();
+    const bool same = sameBits(stateOf(lazy.model), stateOf(full.model));
+    if (s.stroke_limits) {
+      EXPECT_TRUE(same) << s.name << ": the pass should have run";
+    } else {
+      EXPECT_FALSE(same) << s.name << ": the pass should have been skipped";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fbsim::engine
