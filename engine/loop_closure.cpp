@@ -586,6 +586,10 @@ bool choleskyInverse(double* C, double* Minv, int s_dyn) {
 }  // namespace
 
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
+  // The frames are about to be those of the current positions: the J, frames and link
+  // transforms a projection kept for the next solver rows describe its final positions
+  // only if nothing refreshes them elsewhere in between (project() sets this again).
+  solver_J_kept_ = false;
   for (std::size_t k = 0; k < bodies_.size(); ++k) {
     const Body& body = bodies_[k];
     btMultiBody& b = *body.body;
@@ -606,7 +610,15 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
         f.axis[ul] = f.R[ul] * toEigen(link.getAxisBottom(0));
       }
     }
-    if (!mass) continue;
+  }
+  if (mass) refreshMasses();
+}
+
+void LoopClosure::refreshMasses() {
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const Body& body = bodies_[k];
+    btMultiBody& b = *body.body;
+    BodyFrames& f = frames_[k];
     if (!b.hasFixedBase() && b.getNumLinks() == 0) {
       // A lone rigid body (a platform): M = blockdiag(I_W, m 1) in [omega_W, v_W], inverted
       // block by block, M^-1 = blockdiag(R diag(1/I) R^T, 1/m 1), without a Cholesky.
@@ -1187,7 +1199,11 @@ void LoopClosure::updateSolverRows() {
   // world with kinematics on demand does not refresh them, World::setStepKinematicsOnDemand,
   // and Bullet's pass would give the same bits); otherwise forward kinematics here.
   const bool projected_here = solver_J_kept_ && atPositions(solver_J_q_);
-  refreshExplicit(!projected_here, true);
+  if (projected_here) {
+    refreshMasses();  // the frames are the ones the projection read at these positions
+  } else {
+    refreshExplicit(true, true);
+  }
   // refreshExplicit rewrote every body's M^-1: a factorisation kept by project() for the
   // next direct solve no longer has the matrices it was formed with.
   factor_valid_ = false;

@@ -309,6 +309,8 @@ class LoopClosure {
   // kExplicit: reads every body's link frames (after Bullet's forward kinematics when
   // `forward_kinematics`), and with `mass` its M and M^-1 (BodyFrames::Minv).
   void refreshExplicit(bool forward_kinematics, bool mass);
+  // Every body's M and M^-1 from the frames last read (refreshExplicit with `mass`).
+  void refreshMasses();
   // Translational (jv) and angular (jw) velocity Jacobian columns of the world point p
   // fixed on `link` of body k, from the frames refreshExplicit read.
   void pointJacobian(int k, int link, const Eigen::Vector3d& p) const;

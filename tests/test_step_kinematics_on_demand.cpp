@@ -1,8 +1,10 @@
 // World::setStepKinematicsOnDemand: the Stewart model's step without Bullet's opening
-// forward-kinematics pass moves the bodies exactly as the step with it, to the bit, also
-// when something moves the bodies between a projection and the next step (the loop
-// closure then refreshes the links' cached transforms itself), and the pass is kept when
-// another constraint in the world reads the transforms.
+// forward-kinematics pass, its solver rows taking the frames and J the last projection
+// kept, moves the bodies exactly as the step with Bullet's pass and everything formed
+// afresh, to the bit, also when something moves the bodies between a projection and the
+// next step (the loop closure then refreshes the links' cached transforms and its frames
+// itself), and the pass is kept when another constraint in the world reads the
+// transforms.
 
 #include "engine/stewart_model.hpp"
 #include "engine/world.hpp"
@@ -53,8 +55,12 @@ struct Rig {
   World world;
   StewartModel model;
   StewartVector6 L0;
+  bool reference;  // Bullet's pass, and nothing kept across the step by the loop closure
   Rig(const Setting& s, bool on_demand)
-      : world(config(s)), model(stewartPreset("mathworks"), world, options(s)), L0(StewartVector6::Zero()) {
+      : world(config(s)),
+        model(stewartPreset("mathworks"), world, options(s)),
+        L0(StewartVector6::Zero()),
+        reference(!on_demand) {
     if (!on_demand) world.setStepKinematicsOnDemand(false);  // the model asks for it
     StewartVector6 qdot;
     qdot << 0.1, -0.05, 0.08, 0.2, -0.1, 0.15;
@@ -76,6 +82,9 @@ struct Rig {
   }
   void step() {
     model.addLegForces(-2e4 * (model.legLengths() - L0) - 2e3 * model.legRates());
+    // The reference reads the frames afresh (forward kinematics), which also drops what
+    // the last projection kept for the next solver rows: they are formed from scratch.
+    if (reference) (void)model.loops().explicitJacobian();
     world.step();
     model.projectLoops(LoopProjection::kPositionsAndVelocities);
   }
@@ -118,29 +127,23 @@ TEST(StepKinematicsOnDemand, SameMotionToTheBitAsBulletsPassAlsoWhenTheBodiesAre
 }
 
 TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
-  // A wrong cached transform planted after the projection: the world that skips the pass
-  // and trusts the projection's transforms steps differently, the one running Bullet's
-  // pass overwrites it. (Shows that the equality above is not the pass running anyway.)
-  // With a stroke limit the pass runs in both (the planted transform is overwritten).
+  // A wrong cached transform planted after a projection survives the step of the world
+  // that skips Bullet's pass and is overwritten by the world that runs it (so the
+  // equality above is not the pass running anyway); with a stroke limit in the world the
+  // pass runs in both.
   for (const Setting& s : kSettings) {
-    if (s.solver == ConstraintSolverType::kDirect) continue;  // its kept factors read no frame
     Rig lazy(s, true), full(s, false);
     for (int k = 0; k < 50; ++k) {
       lazy.step();
       full.step();
     }
-    for (Rig* r : {&lazy, &full}) {
-      btMultibodyLink& link = r->model.leg(2).bullet().getLink(2);
-      link.m_cachedWorldTransform.setOrigin(link.m_cachedWorldTransform.getOrigin() + btVector3(0.0, 0.0, 0.01));
-    }
-    lazy.step();
-    full.step();
-    const bool same = sameBits(stateOf(lazy.model), stateOf(full.model));
-    if (s.stroke_limits) {
-      EXPECT_TRUE(same) << s.name << ": the pass should have run";
-    } else {
-      EXPECT_FALSE(same) << s.name << ": the pass should have been skipped";
-    }
+    const btVector3 planted(1.0, 2.0, 3.0);
+    for (Rig* r : {&lazy, &full}) r->model.leg(2).bullet().getLink(2).m_cachedWorldTransform.setOrigin(planted);
+    lazy.world.step();
+    full.world.step();
+    const bool kept = lazy.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted;
+    EXPECT_FALSE(full.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted) << s.name;
+    EXPECT_EQ(kept, !s.stroke_limits) << s.name;
   }
 }
 
