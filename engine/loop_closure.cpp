@@ -189,6 +189,16 @@ LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjection
     body.offset = n_;
     body.bt_first = b->hasFixedBase() ? 6 : 0;
     body.size = 6 + b->getNumDofs() - body.bt_first;
+    body.fixed_base = b->hasFixedBase();
+    for (int l = 0; l < b->getNumLinks(); ++l) {
+      body.chain_begin.push_back(static_cast<int>(body.chain.size()));
+      for (int j = l; j >= 0; j = b->getParent(j)) {
+        const btMultibodyLink& L = b->getLink(j);
+        if (L.m_dofCount != 1) continue;  // fixed joint
+        body.chain.push_back(ChainJoint{j, 6 + L.m_dofOffset - body.bt_first, L.m_jointType == btMultibodyLink::eRevolute});
+      }
+    }
+    body.chain_begin.push_back(static_cast<int>(body.chain.size()));
     n_ += body.size;
     bodies_.push_back(body);
     return static_cast<int>(bodies_.size()) - 1;
@@ -619,7 +629,7 @@ void LoopClosure::refreshMasses() {
     const Body& body = bodies_[k];
     btMultiBody& b = *body.body;
     BodyFrames& f = frames_[k];
-    if (!b.hasFixedBase() && b.getNumLinks() == 0) {
+    if (!body.fixed_base && b.getNumLinks() == 0) {
       // A lone rigid body (a platform): M = blockdiag(I_W, m 1) in [omega_W, v_W], inverted
       // block by block, M^-1 = blockdiag(R diag(1/I) R^T, 1/m 1), without a Cholesky.
       const Eigen::Vector3d I = toEigen(b.getBaseInertia());
@@ -644,7 +654,7 @@ void LoopClosure::refreshMasses() {
     const int s = body.size;
     std::fill(f.M.begin(), f.M.end(), 0.0);
     auto M = [&](int i, int j) -> double& { return f.M[static_cast<std::size_t>(i * s + j)]; };
-    if (!b.hasFixedBase()) {
+    if (!body.fixed_base) {
       const Eigen::Matrix3d I_W = f.R_base * toEigen(b.getBaseInertia()).asDiagonal() * f.R_base.transpose();
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) M(i, j) = I_W(i, j);
@@ -665,7 +675,7 @@ void LoopClosure::refreshMasses() {
         f.mass_turns[un] = omega != nullptr;
         if (omega) f.mass_w[un].noalias() = R.transpose() * *omega;
       };
-      if (!b.hasFixedBase()) {
+      if (!body.fixed_base) {
         const Eigen::Vector3d r = c - f.c_base;
         for (int a = 0; a < 3; ++a) {
           const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
@@ -673,15 +683,13 @@ void LoopClosure::refreshMasses() {
         }
         for (int a = 0; a < 3; ++a) add(3 + a, Eigen::Vector3d::Unit(a), nullptr);
       }
-      for (int j = l; j >= 0; j = b.getParent(j)) {
-        const btMultibodyLink& L = b.getLink(j);
-        if (L.m_dofCount != 1) continue;  // fixed joint
-        const int col = 6 + L.m_dofOffset - body.bt_first;
-        const auto uj = static_cast<std::size_t>(j);
-        if (L.m_jointType == btMultibodyLink::eRevolute) {
-          add(col, f.axis[uj].cross(c - f.pivot[uj]), &f.axis[uj]);
+      for (int e = body.chain_begin[ul]; e < body.chain_begin[ul + 1]; ++e) {
+        const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
+        const auto uj = static_cast<std::size_t>(joint.link);
+        if (joint.revolute) {
+          add(joint.col, f.axis[uj].cross(c - f.pivot[uj]), &f.axis[uj]);
         } else {
-          add(col, f.axis[uj], nullptr);
+          add(joint.col, f.axis[uj], nullptr);
         }
       }
       const Eigen::Vector3d I = toEigen(b.getLinkInertia(l));
@@ -721,12 +729,11 @@ void LoopClosure::refreshMasses() {
 void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const {
   const Body& body = bodies_[static_cast<std::size_t>(k)];
   const BodyFrames& f = frames_[static_cast<std::size_t>(k)];
-  const btMultiBody& b = *body.body;
   for (int j = 0; j < body.size; ++j) {
     f.jv[static_cast<std::size_t>(j)].setZero();
     f.jw[static_cast<std::size_t>(j)].setZero();
   }
-  if (!b.hasFixedBase()) {
+  if (!body.fixed_base) {
     // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
     const Eigen::Vector3d r = p - f.c_base;
     for (int a = 0; a < 3; ++a) {
@@ -736,12 +743,13 @@ void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const
       f.jv[ua + 3](a) = 1.0;
     }
   }
-  for (int l = link; l >= 0; l = b.getParent(l)) {
-    const btMultibodyLink& L = b.getLink(l);
-    if (L.m_dofCount != 1) continue;  // fixed joint
-    const auto col = static_cast<std::size_t>(6 + L.m_dofOffset - body.bt_first);
-    const auto ul = static_cast<std::size_t>(l);
-    if (L.m_jointType == btMultibodyLink::eRevolute) {
+  if (link < 0) return;
+  const auto ulink = static_cast<std::size_t>(link);
+  for (int e = body.chain_begin[ulink]; e < body.chain_begin[ulink + 1]; ++e) {
+    const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
+    const auto col = static_cast<std::size_t>(joint.col);
+    const auto ul = static_cast<std::size_t>(joint.link);
+    if (joint.revolute) {
       f.jw[col] = f.axis[ul];
       f.jv[col] = f.axis[ul].cross(p - f.pivot[ul]);
     } else {

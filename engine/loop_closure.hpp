@@ -281,11 +281,24 @@ class LoopClosure {
   [[nodiscard]] const std::vector<int>& activeRows() const { return active_rows_; }
 
  private:
+  // A 1-DOF joint moving a link: the joint's own link, its column among the body's
+  // stacked entries, whether it turns (revolute) or slides (prismatic).
+  struct ChainJoint {
+    int link = 0;
+    int col = 0;
+    bool revolute = false;
+  };
   struct Body {
     btMultiBody* body = nullptr;
     int offset = 0;      // first index in the stacked vector
     int bt_first = 0;    // first Bullet dof index used (0 floating, 6 fixed)
     int size = 0;        // number of stacked entries
+    bool fixed_base = true;
+    // The joints moving link l, from l down to the base (its chain, fixed joints left
+    // out): chain[chain_begin[l] .. chain_begin[l + 1]). Bullet's topology is fixed once
+    // a multibody is finalised, so this is read once.
+    std::vector<int> chain_begin;
+    std::vector<ChainJoint> chain;
   };
   int bodyIndex(const btMultiBody* b) const;
   void refreshInertias();
