@@ -54,6 +54,7 @@ void BM_Arm3BareBulletStep(benchmark::State& state) {
   const engine::UrdfModel urdf =
       engine::parseUrdfFile(std::filesystem::path(FBSIM_ASSETS_DIR) / config.simulation.urdf);
   engine::MultiBody body = engine::buildMultiBody(urdf, world);
+  world.setStepKinematicsOnDemand(true);  // as the scenario's world
   body.setState(config.initial.q, config.initial.qd);
   const Eigen::VectorXd tau = Eigen::VectorXd::Constant(3, 1.0);
   for (auto _ : state) {

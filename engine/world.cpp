@@ -123,6 +123,15 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
   }
   void solveConstraints(btContactSolverInfo& info) override {
     if (!solve) {
+      if (kinematics_on_demand && nothingToSolve() && transformsReadThroughLoopClosureOnly()) {
+        // No constraint of either kind and no rigid body (so no contact): Bullet's island
+        // building and constraint solver would find nothing to do. What its
+        // solveInternalConstraints does to the multibodies is kept: the velocity changes
+        // the solver accumulated (none) applied (no joint feedback to compute: checked).
+        solveExternalForces(info);
+        for (int i = 0; i < m_multiBodies.size(); ++i) m_multiBodies[i]->processDeltaVeeMultiDof2();
+        return;
+      }
       btMultiBodyDynamicsWorld::solveConstraints(info);
       return;
     }
@@ -155,6 +164,10 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
         if (body.getLink(l).m_jointFeedback != nullptr) return false;
     }
     return true;
+  }
+  bool nothingToSolve() const {
+    return m_multiBodyConstraints.size() == 0 && m_constraints.size() == 0 && m_nonStaticRigidBodies.size() == 0 &&
+           getDispatcher()->getNumManifolds() == 0;
   }
   // Bullet's test: a body sleeps when its base's or any link's collider does.
   static bool asleep(const btMultiBody& body) {

@@ -78,7 +78,11 @@ class World {
   /// when the bodies have moved since its last refresh, can leave the pass out: set
   /// `on_demand`. The step still runs the pass whenever the world holds any other
   /// multibody constraint (Bullet's joint limits, motors and rows read the transforms) or
-  /// a link with joint feedback.
+  /// a link with joint feedback. A world with no constraint and no rigid body at all (a
+  /// serial arm) then also skips Bullet's island building and constraint solver, which
+  /// would find nothing to solve. After such a step the cached transforms are those of
+  /// the last refresh: read link poses through MultiBody (linkPose, comPose), which walk
+  /// the chain, or refresh them first (MultiBody::refreshWorldTransforms).
   void setStepKinematicsOnDemand(bool on_demand);
 
   /// Advances the world by exactly one step of dt.

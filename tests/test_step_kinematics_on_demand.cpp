@@ -4,10 +4,14 @@
 // afresh, to the bit, also when something moves the bodies between a projection and the
 // next step (the loop closure then refreshes the links' cached transforms and its frames
 // itself), and the pass is kept when another constraint in the world reads the
-// transforms.
+// transforms. A serial arm's world (no constraint at all), which also leaves out Bullet's
+// empty constraint solver, steps to the bit as the full step.
 
+#include "engine/multibody.hpp"
 #include "engine/stewart_model.hpp"
+#include "engine/urdf_model.hpp"
 #include "engine/world.hpp"
+#include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
@@ -15,7 +19,10 @@
 
 #include "stewart_test_support.hpp"
 
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -145,6 +152,49 @@ TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
     EXPECT_FALSE(full.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted) << s.name;
     EXPECT_EQ(kept, !s.stroke_limits) << s.name;
   }
+}
+
+TEST(StepKinematicsOnDemand, AConstraintFreeArmStepsToTheBitAsBulletsFullStep) {
+  // The 3-link arm under changing joint efforts, one world with kinematics on demand (no
+  // forward kinematics, no island building or constraint solver), one without.
+  const UrdfModel urdf =
+      parseUrdfFile(std::filesystem::path(FBSIM_ASSETS_DIR) / scenario::Arm3CoupledConfig{}.simulation.urdf);
+  struct Arm {
+    std::unique_ptr<World> world;
+    std::unique_ptr<MultiBody> body;
+  };
+  auto make = [&](bool on_demand) {
+    Arm a;
+    a.world = std::make_unique<World>(WorldConfig{});
+    a.body = std::make_unique<MultiBody>(buildMultiBody(urdf, *a.world));
+    a.world->setStepKinematicsOnDemand(on_demand);
+    a.body->setState(Eigen::Vector3d(0.3, -0.4, 0.5), Eigen::Vector3d(0.5, -0.2, 0.1));
+    return a;
+  };
+  Arm lazy = make(true), full = make(false);
+  auto state = [](const Arm& a) {
+    const btMultiBody& b = a.body->bullet();
+    std::vector<double> x;
+    for (int l = 0; l < b.getNumLinks(); ++l) x.push_back(b.getJointPos(l));
+    for (int j = 0; j < 6 + b.getNumDofs(); ++j) x.push_back(b.getVelocityVector()[j]);
+    return x;
+  };
+  for (int k = 0; k < 1000; ++k) {
+    const double t = 1e-3 * k;
+    const Eigen::Vector3d tau(2.0 * std::sin(3.0 * t), -1.5 * std::cos(2.0 * t), 0.5);
+    for (Arm* a : {&lazy, &full}) {
+      a->body->addJointEfforts(tau);
+      a->world->step();
+    }
+    ASSERT_TRUE(sameBits(state(lazy), state(full))) << "step " << k;
+  }
+  // The lazy world really left the transforms alone: one planted before a step survives it.
+  const btVector3 planted(1.0, 2.0, 3.0);
+  for (Arm* a : {&lazy, &full}) a->body->bullet().getLink(0).m_cachedWorldTransform.setOrigin(planted);
+  lazy.world->step();
+  full.world->step();
+  EXPECT_TRUE(lazy.body->bullet().getLink(0).m_cachedWorldTransform.getOrigin() == planted);
+  EXPECT_FALSE(full.body->bullet().getLink(0).m_cachedWorldTransform.getOrigin() == planted);
 }
 
 }  // namespace

@@ -178,6 +178,9 @@ inline Arm2Plant buildArm2Plant(const Arm2DelayConfig& cfg) {
   plant.world = std::make_unique<engine::World>(wc);
   plant.body = std::make_unique<engine::MultiBody>(engine::buildMultiBody(urdf, *plant.world));
   plant.payload_link = plant.body->btLinkOf(kPayloadLink);
+  // Nothing reads the links' cached world transforms (the arm has no constraint; poses
+  // are read through MultiBody): the step leaves them and its empty solver out.
+  plant.world->setStepKinematicsOnDemand(true);
   return plant;
 }
 

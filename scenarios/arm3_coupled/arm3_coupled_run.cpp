@@ -379,6 +379,9 @@ Arm3RunResult runArm3Coupled(const Arm3CoupledConfig& config, control::Arm3Contr
     }
   }();
   engine::MultiBody body = engine::buildMultiBody(urdf, world);
+  // Nothing reads the links' cached world transforms (no constraint; poses are read
+  // through MultiBody): the step leaves them and its empty solver out.
+  world.setStepKinematicsOnDemand(true);
   const control::Vector6d p_model = config.armModel().p;
   const double p_mismatch = ((p_model - p_plant).cwiseQuotient(p_plant)).cwiseAbs().maxCoeff();
   if (body.numDofs() != 3) {
