@@ -2,6 +2,7 @@
 
 #include "engine/bullet_conversions.hpp"
 #include "engine/island.hpp"
+#include "engine/multibody.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -82,8 +83,8 @@ void ExplicitPointConstraint::createConstraintRows(btMultiBodyConstraintArray& c
   // The pivots as Bullet's point-to-point rows place them (its walk down each chain), so
   // the position error is Bullet's to the bit; the lever arms from the constrained
   // links' COMs (m_relpos*CrossNormal, which the multibody solver does not read).
-  const btVector3 p_a = m_bodyA->localPosToWorld(m_linkA, pivot_a_);
-  const btVector3 p_b = m_bodyB->localPosToWorld(m_linkB, pivot_b_);
+  const btVector3 p_a = linkPointToWorld(*m_bodyA, m_linkA, pivot_a_);
+  const btVector3 p_b = linkPointToWorld(*m_bodyB, m_linkB, pivot_b_);
   const btVector3 rel_a =
       p_a - (m_linkA < 0 ? m_bodyA->getBasePos() : m_bodyA->getLink(m_linkA).m_cachedWorldTransform.getOrigin());
   const btVector3 rel_b =

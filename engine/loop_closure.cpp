@@ -1,6 +1,7 @@
 #include "engine/loop_closure.hpp"
 
 #include "engine/bullet_conversions.hpp"
+#include "engine/multibody.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
@@ -64,7 +65,7 @@ struct Scratch {
 
 Eigen::Vector3d pivotWorld(const btMultiBody& b, int link, const Eigen::Vector3d& pivot) {
   if (link < 0) return toEigen(b.getBaseWorldTransform() * toBt(pivot));
-  return toEigen(b.localPosToWorld(link, toBt(pivot)));
+  return toEigen(linkPointToWorld(b, link, toBt(pivot)));
 }
 
 // World velocity of a point fixed on a link, from Bullet's contact Jacobian (J v).
@@ -528,7 +529,7 @@ void LoopClosure::movePositions(const Eigen::VectorXd& dx) {
       if (b.getLink(l).m_dofCount != 1) continue;
       // Bullet's dof index among the joint coordinates -> stacked index.
       const int dof = b.getLink(l).m_dofOffset;
-      b.setJointPos(l, b.getJointPos(l) + dx(body.offset + 6 + dof - body.bt_first));
+      setJointPosition(b, l, b.getLink(l).m_jointPos[0] + dx(body.offset + 6 + dof - body.bt_first));
     }
   }
 }

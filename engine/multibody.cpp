@@ -75,6 +75,26 @@ void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion
     body.getLink(link).m_cachedWorldTransform = btTransform(world_to_local[link + 1].inverse(), local_origin[link + 1]);
 }
 
+btVector3 linkPointToWorld(const btMultiBody& body, int link, const btVector3& p) {
+  btVector3 x = p;
+  for (int i = link; i != -1;) {
+    // x in link i's frame -> its parent's: the offset, then the rotation back.
+    const btMultibodyLink& L = body.getLink(i);
+    x += L.m_cachedRVector;
+    x = quatRotate(L.m_cachedRotParentToThis.inverse(), x);
+    i = L.m_parent;
+  }
+  x = quatRotate(body.getWorldToBaseRot().inverse(), x);
+  x += body.getBasePos();
+  return x;
+}
+
+void setJointPosition(btMultiBody& body, int link, double q) {
+  btMultibodyLink& L = body.getLink(link);
+  L.m_jointPos[0] = q;
+  L.updateCacheMultiDof();
+}
+
 void MultiBody::refreshWorldTransforms() {
   engine::refreshWorldTransforms(*body_, scratch_world_to_local_, scratch_local_origin_);
 }

@@ -25,11 +25,23 @@ namespace fbsim::engine {
 class World;
 
 /// Recomputes the cached link and collider world transforms of `body` from its base pose
-/// and joint positions (after they were set by hand; a step keeps them current itself).
-/// `world_to_local` and `local_origin` are Bullet's scratch arrays (reused, no allocation
-/// once sized).
+/// and joint positions (after they were set by hand; Bullet's step refreshes the link
+/// transforms itself, unless its world has kinematics on demand,
+/// World::setStepKinematicsOnDemand). `world_to_local` and `local_origin` are Bullet's
+/// scratch arrays (reused, no allocation once sized).
 void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                             btAlignedObjectArray<btVector3>& local_origin);
+
+/// A point fixed on `link` (-1: the base), given in the link's COM frame, in world: the
+/// walk of btMultiBody::localPosToWorld down the chain through the links' cached
+/// parent-to-link rotations and offsets, with the same arithmetic (the same bits),
+/// compiled here instead of called in Bullet's library.
+/// @pre -1 <= link < body.getNumLinks().
+btVector3 linkPointToWorld(const btMultiBody& body, int link, const btVector3& p);
+
+/// btMultiBody::setJointPos of a 1-DOF joint with the same arithmetic, compiled here: the
+/// joint position and its link's cached parent-to-link rotation and offset.
+void setJointPosition(btMultiBody& body, int link, double q);
 
 struct LinkInfo {
   std::string name;

@@ -23,6 +23,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -151,6 +152,37 @@ TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
     const bool kept = lazy.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted;
     EXPECT_FALSE(full.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted) << s.name;
     EXPECT_EQ(kept, !s.stroke_limits) << s.name;
+  }
+}
+
+TEST(LinkKinematics, PointToWorldAndJointPositionAreBulletsToTheBit) {
+  // linkPointToWorld and setJointPosition (compiled in the project) against Bullet's
+  // localPosToWorld and setJointPos, bit for bit, on the Stewart legs (revolute and
+  // prismatic joints) and the platform (the base, link -1) at random positions.
+  const Setting s = kSettings[0];
+  Rig a(s, true), b(s, true);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  auto bits = [](const btVector3& x, const btVector3& y) { return std::memcmp(&x, &y, 3 * sizeof(double)) == 0; };
+  for (int trial = 0; trial < 200; ++trial) {
+    for (int i = 0; i < 6; ++i) {
+      btMultiBody& la = a.model.leg(i).bullet();
+      btMultiBody& lb = b.model.leg(i).bullet();
+      for (int l = 0; l < la.getNumLinks(); ++l) {
+        const double q = la.getJointPos(l) + u(rng);
+        la.setJointPos(l, q);
+        setJointPosition(lb, l, q);
+        ASSERT_TRUE(bits(la.getRVector(l), lb.getRVector(l))) << "leg " << i << " link " << l;
+        const btQuaternion ra = la.getParentToLocalRot(l), rb = lb.getParentToLocalRot(l);
+        ASSERT_EQ(std::memcmp(&ra, &rb, 4 * sizeof(double)), 0) << "leg " << i << " link " << l;
+      }
+      const btVector3 p(u(rng), u(rng), u(rng));
+      for (int l = -1; l < la.getNumLinks(); ++l)
+        ASSERT_TRUE(bits(la.localPosToWorld(l, p), linkPointToWorld(la, l, p))) << "leg " << i << " link " << l;
+    }
+    btMultiBody& pa = a.model.platform().bullet();
+    const btVector3 p(u(rng), u(rng), u(rng));
+    ASSERT_TRUE(bits(pa.localPosToWorld(-1, p), linkPointToWorld(pa, -1, p)));
   }
 }
 
