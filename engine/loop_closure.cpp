@@ -605,7 +605,7 @@ void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
     const Body& body = bodies_[k];
     btMultiBody& b = *body.body;
     BodyFrames& f = frames_[k];
-    if (forward_kinematics) b.forwardKinematics(ws_.w2l, ws_.lo);
+    if (forward_kinematics) refreshLinkTransforms(b, ws_.w2l, ws_.lo);
     const btTransform& X_base = b.getBaseWorldTransform();
     f.R_base = toEigen(X_base.getBasis());
     f.c_base = toEigen(X_base.getOrigin());

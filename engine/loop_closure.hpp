@@ -319,8 +319,9 @@ class LoopClosure {
   void inverseMassTimesJacobianTInto(const Eigen::MatrixXd& J, Eigen::MatrixXd& MinvJt);
   // Factorises W = J M^-1 J^T into ldlt_. @throws LoopClosureError when rank deficient.
   void factor(const Eigen::MatrixXd& W);
-  // kExplicit: reads every body's link frames (after Bullet's forward kinematics when
-  // `forward_kinematics`), and with `mass` its M and M^-1 (BodyFrames::Minv).
+  // kExplicit: reads every body's link frames (after refreshing the links' cached world
+  // transforms, refreshLinkTransforms, when `forward_kinematics`), and with `mass` its M
+  // and M^-1 (BodyFrames::Minv).
   void refreshExplicit(bool forward_kinematics, bool mass);
   // Every body's M and M^-1 from the frames last read (refreshExplicit with `mass`).
   void refreshMasses();

@@ -32,6 +32,13 @@ class World;
 void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                             btAlignedObjectArray<btVector3>& local_origin);
 
+/// The links' cached world transforms only, as btMultiBody::forwardKinematics sets them
+/// (the same bits). Unlike it, this leaves alone the body's parent-to-link rotation
+/// matrices, which Bullet's articulated-body pass writes and its unit-impulse response
+/// (calcAccelerationDeltasMultiDof) reads.
+void refreshLinkTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
+                           btAlignedObjectArray<btVector3>& local_origin);
+
 /// A point fixed on `link` (-1: the base), given in the link's COM frame, in world: the
 /// walk of btMultiBody::localPosToWorld down the chain through the links' cached
 /// parent-to-link rotations and offsets, with the same arithmetic (the same bits),

@@ -15,6 +15,7 @@
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <gtest/gtest.h>
 
 #include "stewart_test_support.hpp"
@@ -155,9 +156,10 @@ TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
   }
 }
 
-TEST(LinkKinematics, PointToWorldAndJointPositionAreBulletsToTheBit) {
-  // linkPointToWorld and setJointPosition (compiled in the project) against Bullet's
-  // localPosToWorld and setJointPos, bit for bit, on the Stewart legs (revolute and
+TEST(LinkKinematics, PointsJointPositionsAndTransformsAreBulletsToTheBit) {
+  // linkPointToWorld, setJointPosition, refreshWorldTransforms and refreshLinkTransforms
+  // (compiled in the project) against Bullet's localPosToWorld, setJointPos,
+  // forwardKinematics and collider pass, bit for bit, on the Stewart legs (revolute and
   // prismatic joints) and the platform (the base, link -1) at random positions.
   const Setting s = kSettings[0];
   Rig a(s, true), b(s, true);
@@ -179,6 +181,32 @@ TEST(LinkKinematics, PointToWorldAndJointPositionAreBulletsToTheBit) {
       const btVector3 p(u(rng), u(rng), u(rng));
       for (int l = -1; l < la.getNumLinks(); ++l)
         ASSERT_TRUE(bits(la.localPosToWorld(l, p), linkPointToWorld(la, l, p))) << "leg " << i << " link " << l;
+      // The cached link transforms and the colliders' (refreshWorldTransforms), and the
+      // cached ones alone (refreshLinkTransforms), against Bullet's two passes.
+      btAlignedObjectArray<btQuaternion> w2l;
+      btAlignedObjectArray<btVector3> lo;
+      la.forwardKinematics(w2l, lo);
+      la.updateCollisionObjectWorldTransforms(w2l, lo);
+      if (trial % 2 == 0) {
+        refreshWorldTransforms(lb, w2l, lo);
+      } else {
+        refreshLinkTransforms(lb, w2l, lo);
+        lb.updateCollisionObjectWorldTransforms(w2l, lo);  // (Bullet's, for the comparison below)
+      }
+      auto same = [](const btTransform& x, const btTransform& y) {
+        const btMatrix3x3 &bx = x.getBasis(), &by = y.getBasis();
+        for (int r = 0; r < 3; ++r)
+          if (std::memcmp(&bx[r], &by[r], 3 * sizeof(double)) != 0) return false;
+        return std::memcmp(&x.getOrigin(), &y.getOrigin(), 3 * sizeof(double)) == 0;
+      };
+      for (int l = 0; l < la.getNumLinks(); ++l) {
+        ASSERT_TRUE(same(la.getLink(l).m_cachedWorldTransform, lb.getLink(l).m_cachedWorldTransform))
+            << "leg " << i << " link " << l;
+        if (la.getLink(l).m_collider) {
+          ASSERT_TRUE(same(la.getLink(l).m_collider->getWorldTransform(), lb.getLink(l).m_collider->getWorldTransform()))
+              << "leg " << i << " link " << l;
+        }
+      }
     }
     btMultiBody& pa = a.model.platform().bullet();
     const btVector3 p(u(rng), u(rng), u(rng));
