@@ -87,12 +87,14 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
   using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
   std::function<void(double)> solve;  ///< the direct velocity solve, or empty: Bullet's solver
   bool kinematics_on_demand = false;  ///< World::setStepKinematicsOnDemand
+  std::int64_t passes_skipped = 0;     ///< World::stepsWithoutKinematicsPass
 
   void solveExternalForces(btContactSolverInfo& info) override {
     if (!kinematics_on_demand || !transformsReadThroughLoopClosureOnly()) {
       btMultiBodyDynamicsWorld::solveExternalForces(info);
       return;
     }
+    ++passes_skipped;
     clearMultiBodyConstraintForces();
     m_sortedConstraints.resize(m_constraints.size());
     for (int i = 0; i < m_constraints.size(); ++i) m_sortedConstraints[i] = m_constraints[i];
@@ -261,6 +263,8 @@ void World::addIslandCollider(btMultiBody* body, int link) {
 }
 
 void World::setStepKinematicsOnDemand(bool on_demand) { parts_->world->kinematics_on_demand = on_demand; }
+
+std::int64_t World::stepsWithoutKinematicsPass() const { return parts_->world->passes_skipped; }
 
 btMultiBodyConstraint* World::addConstraint(std::unique_ptr<btMultiBodyConstraint> constraint) {
   btMultiBodyConstraint* raw = constraint.get();

@@ -90,6 +90,8 @@ class World {
   void step();
   [[nodiscard]] double time() const { return static_cast<double>(steps_) * config_.dt; }
   [[nodiscard]] std::int64_t stepCount() const { return steps_; }
+  /// Steps that left Bullet's opening forward-kinematics pass out (kinematics on demand).
+  [[nodiscard]] std::int64_t stepsWithoutKinematicsPass() const;
 
  private:
   struct BulletParts;

@@ -135,24 +135,17 @@ TEST(StepKinematicsOnDemand, SameMotionToTheBitAsBulletsPassAlsoWhenTheBodiesAre
   }
 }
 
-TEST(StepKinematicsOnDemand, TheStepReallyLeavesTheCachedTransformsAlone) {
-  // A wrong cached transform planted after a projection survives the step of the world
-  // that skips Bullet's pass and is overwritten by the world that runs it (so the
-  // equality above is not the pass running anyway); with a stroke limit in the world the
-  // pass runs in both.
+TEST(StepKinematicsOnDemand, TheStepsReallyLeaveBulletsPassOut) {
+  // (So the equality above is not the pass running anyway.) With a stroke limit in the
+  // world the pass runs in both.
   for (const Setting& s : kSettings) {
     Rig lazy(s, true), full(s, false);
     for (int k = 0; k < 50; ++k) {
       lazy.step();
       full.step();
     }
-    const btVector3 planted(1.0, 2.0, 3.0);
-    for (Rig* r : {&lazy, &full}) r->model.leg(2).bullet().getLink(2).m_cachedWorldTransform.setOrigin(planted);
-    lazy.world.step();
-    full.world.step();
-    const bool kept = lazy.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted;
-    EXPECT_FALSE(full.model.leg(2).bullet().getLink(2).m_cachedWorldTransform.getOrigin() == planted) << s.name;
-    EXPECT_EQ(kept, !s.stroke_limits) << s.name;
+    EXPECT_EQ(lazy.world.stepsWithoutKinematicsPass(), s.stroke_limits ? 0 : 50) << s.name;
+    EXPECT_EQ(full.world.stepsWithoutKinematicsPass(), 0) << s.name;
   }
 }
 
@@ -248,13 +241,8 @@ TEST(StepKinematicsOnDemand, AConstraintFreeArmStepsToTheBitAsBulletsFullStep) {
     }
     ASSERT_TRUE(sameBits(state(lazy), state(full))) << "step " << k;
   }
-  // The lazy world really left the transforms alone: one planted before a step survives it.
-  const btVector3 planted(1.0, 2.0, 3.0);
-  for (Arm* a : {&lazy, &full}) a->body->bullet().getLink(0).m_cachedWorldTransform.setOrigin(planted);
-  lazy.world->step();
-  full.world->step();
-  EXPECT_TRUE(lazy.body->bullet().getLink(0).m_cachedWorldTransform.getOrigin() == planted);
-  EXPECT_FALSE(full.body->bullet().getLink(0).m_cachedWorldTransform.getOrigin() == planted);
+  EXPECT_EQ(lazy.world->stepsWithoutKinematicsPass(), 1000);
+  EXPECT_EQ(full.world->stepsWithoutKinematicsPass(), 0);
 }
 
 }  // namespace
