@@ -200,6 +200,8 @@ LoopClosure::LoopClosure(std::vector<LoopConstraint> constraints, LoopProjection
       }
     }
     body.chain_begin.push_back(static_cast<int>(body.chain.size()));
+    for (int l = 0; l < b->getNumLinks(); ++l)
+      if (b->getLink(l).m_dofCount == 1) body.dof_links.push_back(l);
     n_ += body.size;
     bodies_.push_back(body);
     return static_cast<int>(bodies_.size()) - 1;
@@ -512,7 +514,7 @@ void LoopClosure::updateFrames() {
 void LoopClosure::movePositions(const Eigen::VectorXd& dx) {
   for (const auto& body : bodies_) {
     btMultiBody& b = *body.body;
-    if (!b.hasFixedBase()) {
+    if (!body.fixed_base) {
       // Base: rotation vector dtheta (world) applied on the left, then the COM shift.
       const Eigen::Vector3d dtheta = dx.segment<3>(body.offset);
       const Eigen::Vector3d dp = dx.segment<3>(body.offset + 3);
@@ -693,8 +695,8 @@ void LoopClosure::refreshMasses() {
           add(joint.col, f.axis[uj], nullptr);
         }
       }
-      const Eigen::Vector3d I = toEigen(b.getLinkInertia(l));
-      const double m = b.getLinkMass(l);
+      const Eigen::Vector3d I = toEigen(b.getLink(l).m_inertiaLocal);
+      const double m = b.getLink(l).m_mass;
       for (int p = 0; p < n; ++p) {
         const auto up = static_cast<std::size_t>(p);
         for (int q = p; q < n; ++q) {
@@ -1230,13 +1232,12 @@ void LoopClosure::positionsInto(std::vector<double>& q) const {
   q.clear();
   for (const auto& body : bodies_) {
     const btMultiBody& b = *body.body;
-    if (!b.hasFixedBase()) {
+    if (!body.fixed_base) {
       const btVector3& p = b.getBasePos();
       const btQuaternion& r = b.getWorldToBaseRot();
       q.insert(q.end(), {p.x(), p.y(), p.z(), r.x(), r.y(), r.z(), r.w()});
     }
-    for (int l = 0; l < b.getNumLinks(); ++l)
-      if (b.getLink(l).m_dofCount == 1) q.push_back(b.getJointPos(l));
+    for (int l : body.dof_links) q.push_back(b.getLink(l).m_jointPos[0]);
   }
 }
 
@@ -1247,14 +1248,14 @@ bool LoopClosure::atPositions(const std::vector<double>& q) const {
   auto same = [&](double x) { return i < q.size() && std::memcmp(&x, &q[i++], sizeof(double)) == 0; };
   for (const auto& body : bodies_) {
     const btMultiBody& b = *body.body;
-    if (!b.hasFixedBase()) {
+    if (!body.fixed_base) {
       const btVector3& p = b.getBasePos();
       const btQuaternion& r = b.getWorldToBaseRot();
       if (!same(p.x()) || !same(p.y()) || !same(p.z()) || !same(r.x()) || !same(r.y()) || !same(r.z()) || !same(r.w()))
         return false;
     }
-    for (int l = 0; l < b.getNumLinks(); ++l)
-      if (b.getLink(l).m_dofCount == 1 && !same(b.getJointPos(l))) return false;
+    for (int l : body.dof_links)
+      if (!same(b.getLink(l).m_jointPos[0])) return false;
   }
   return i == q.size();
 }

@@ -299,6 +299,7 @@ class LoopClosure {
     // a multibody is finalised, so this is read once.
     std::vector<int> chain_begin;
     std::vector<ChainJoint> chain;
+    std::vector<int> dof_links;  // the links with a 1-DOF joint, in order (their coordinates)
   };
   int bodyIndex(const btMultiBody* b) const;
   void refreshInertias();
