@@ -148,9 +148,11 @@ void ExplicitPointConstraint::createConstraintRows(btMultiBodyConstraintArray& c
     const btScalar* delta_b = &data.m_deltaVelocitiesUnitImpulse[row.m_jacBindex];
     // The effective mass J M^-1 J^T summed as Bullet sums it (A's side, then B's), and
     // its inverse; a degenerate row is switched off (0) as Bullet switches it off.
+    // (A fixed base's responses are the zeros written above: their products are +-0, which
+    // leave a sum that starts at +0 at +0, so the sums start after them, to the same bits.)
     btScalar denom_a = 0.0, denom_b = 0.0;
-    for (int j = 0; j < ndof_a; ++j) denom_a += jac_a[j] * delta_a[j];
-    for (int j = 0; j < ndof_b; ++j) denom_b += jac_b[j] * delta_b[j];
+    for (int j = first_a_; j < ndof_a; ++j) denom_a += jac_a[j] * delta_a[j];
+    for (int j = first_b_; j < ndof_b; ++j) denom_b += jac_b[j] * delta_b[j];
     const btScalar d = denom_a + denom_b;
     row.m_jacDiagABInv = d > SIMD_EPSILON ? btScalar(1.0) / d : btScalar(0.0);
     // The relative velocity along the row from the velocities after the articulated-body

@@ -761,12 +761,43 @@ void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const
   }
 }
 
+void LoopClosure::writePointColumns(int k, int link, const Eigen::Vector3d& p, double sign, int r0,
+                                    Eigen::MatrixXd& J) const {
+  // pointJacobian's translational columns written straight into J's three rows, only the
+  // columns that move the point (the floating base's six, the link's chain): the others
+  // stay the zeros J was sized with. Each entry as sign * v + 0.0 (as 0 + x: -0 becomes 0).
+  const Body& body = bodies_[static_cast<std::size_t>(k)];
+  const BodyFrames& f = frames_[static_cast<std::size_t>(k)];
+  auto put = [&](int col, const Eigen::Vector3d& v) {
+    for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + col) = sign * v(a) + 0.0;
+  };
+  if (!body.fixed_base) {
+    // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
+    const Eigen::Vector3d r = p - f.c_base;
+    for (int a = 0; a < 3; ++a) {
+      put(a, Eigen::Vector3d::Unit(a).cross(r));
+      put(3 + a, Eigen::Vector3d::Unit(a));
+    }
+  }
+  if (link < 0) return;
+  const auto ulink = static_cast<std::size_t>(link);
+  for (int e = body.chain_begin[ulink]; e < body.chain_begin[ulink + 1]; ++e) {
+    const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
+    const auto ul = static_cast<std::size_t>(joint.link);
+    if (joint.revolute) {
+      put(joint.col, f.axis[ul].cross(p - f.pivot[ul]));
+    } else {
+      put(joint.col, f.axis[ul]);
+    }
+  }
+}
+
 void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
   // Only a constraint's rows in its two bodies' columns are written below, and every writer
   // of J_ and J_all_ leaves the other entries zero, so the matrix is zeroed only when it is
-  // sized. A constraint between two bodies writes each of its entries once (the value
-  // itself: the same bits as accumulating it from zero); one closing a loop within a body
-  // adds its two sides into a block zeroed first.
+  // sized. A constraint between two bodies writes each entry that can be nonzero once
+  // (the value itself: the same bits as accumulating it from zero; the others keep their
+  // zeros); one closing a loop within a body adds its two sides into a block zeroed first.
   const bool sized = J.rows() != rows_ || J.cols() != n_;
   if (sized) J.setZero(rows_, n_);
   LoopConstraintRow rows[6];
@@ -787,17 +818,16 @@ void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {
         const int link = side == 0 ? c.link_a : c.link_b;
         // The pivot from the frames just read (the same point as pivotWorld, one rotation
         // instead of Bullet's walk down the chain).
-        pointJacobian(bi, link, f.pointWorld(link, side == 0 ? c.pivot_a : c.pivot_b));
+        const Eigen::Vector3d p = f.pointWorld(link, side == 0 ? c.pivot_a : c.pivot_b);
         const double sign = side == 0 ? 1.0 : -1.0;
+        if (!shared) {
+          writePointColumns(bi, link, p, sign, r0, J);
+          continue;
+        }
+        pointJacobian(bi, link, p);
         for (int j = 0; j < body.size; ++j) {
           const Eigen::Vector3d& jv = f.jv[static_cast<std::size_t>(j)];
-          for (int a = 0; a < 3; ++a) {
-            if (shared) {
-              J(r0 + a, body.offset + j) += sign * jv(a);
-            } else {
-              J(r0 + a, body.offset + j) = sign * jv(a) + 0.0;  // (+ 0.0: as 0 + x, -0 becomes 0)
-            }
-          }
+          for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + j) += sign * jv(a);
         }
       }
       continue;

@@ -329,6 +329,9 @@ class LoopClosure {
   // Translational (jv) and angular (jw) velocity Jacobian columns of the world point p
   // fixed on `link` of body k, from the frames refreshExplicit read.
   void pointJacobian(int k, int link, const Eigen::Vector3d& p) const;
+  // A point constraint's side between two bodies: sign times the point's translational
+  // Jacobian on body k written into J's rows r0..r0+2 (only the columns that move it).
+  void writePointColumns(int k, int link, const Eigen::Vector3d& p, double sign, int r0, Eigen::MatrixXd& J) const;
   void explicitJacobianInto(Eigen::MatrixXd& J) const;
   // The products of the active rows' J_ with the block-diagonal M^-1, by loops over each
   // body's own rows and columns (no dense product over the zero blocks).
