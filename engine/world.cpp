@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace fbsim::engine {
 
@@ -143,22 +144,22 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
 
  private:
   // Whether the step may leave the cached world transforms alone: every multibody
-  // constraint the project's ExplicitPointConstraint (re-checked when their number
-  // changes; with the direct solve Bullet's constraints are never solved, so any), no
-  // link with joint feedback (the articulated-body pass writes it in world axes from the
-  // cached rotations) and no body integrated by RK4.
+  // constraint the project's ExplicitPointConstraint (their kinds re-checked whenever the
+  // list of constraints differs from the one last checked; with the direct solve
+  // Bullet's constraints are never solved, so any), no link with joint feedback (the
+  // articulated-body pass writes it in world axes from the cached rotations) and no body
+  // integrated by RK4.
   bool transformsReadThroughLoopClosureOnly() {
-    if (solve) {
+    if (!solve && !sameConstraintsAsChecked()) {
+      checked_.resize(static_cast<std::size_t>(m_multiBodyConstraints.size()));
       constraints_own_rows_ = true;
-      checked_constraints_ = -1;
-    } else if (m_multiBodyConstraints.size() != checked_constraints_) {
-      checked_constraints_ = m_multiBodyConstraints.size();
-      constraints_own_rows_ = true;
-      for (int i = 0; i < m_multiBodyConstraints.size(); ++i)
+      for (int i = 0; i < m_multiBodyConstraints.size(); ++i) {
+        checked_[static_cast<std::size_t>(i)] = m_multiBodyConstraints[i];
         constraints_own_rows_ = constraints_own_rows_ &&
                                 dynamic_cast<const ExplicitPointConstraint*>(m_multiBodyConstraints[i]) != nullptr;
+      }
     }
-    if (!constraints_own_rows_) return false;
+    if (!solve && !constraints_own_rows_) return false;
     for (int i = 0; i < m_multiBodies.size(); ++i) {
       const btMultiBody& body = *m_multiBodies[i];
       if (body.isUsingRK4Integration()) return false;
@@ -178,7 +179,13 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
       if (body.getLink(l).m_collider && body.getLink(l).m_collider->getActivationState() == ISLAND_SLEEPING) return true;
     return false;
   }
-  int checked_constraints_ = -1;
+  bool sameConstraintsAsChecked() const {
+    if (static_cast<int>(checked_.size()) != m_multiBodyConstraints.size()) return false;
+    for (int i = 0; i < m_multiBodyConstraints.size(); ++i)
+      if (checked_[static_cast<std::size_t>(i)] != m_multiBodyConstraints[i]) return false;
+    return true;
+  }
+  std::vector<const btMultiBodyConstraint*> checked_{nullptr};  // (one null: unlike any list)
   bool constraints_own_rows_ = false;
 
  protected:

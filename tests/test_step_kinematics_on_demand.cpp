@@ -14,6 +14,8 @@
 #include "scenarios/arm3_coupled/arm3_coupled_config.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <gtest/gtest.h>
@@ -21,6 +23,7 @@
 #include "stewart_test_support.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -147,6 +150,27 @@ TEST(StepKinematicsOnDemand, TheStepsReallyLeaveBulletsPassOut) {
     EXPECT_EQ(lazy.world.stepsWithoutKinematicsPass(), s.stroke_limits ? 0 : 50) << s.name;
     EXPECT_EQ(full.world.stepsWithoutKinematicsPass(), 0) << s.name;
   }
+}
+
+TEST(StepKinematicsOnDemand, AConstraintOfAnotherKindBringsThePassBack) {
+  // One of the six point constraints swapped for a joint limit (the same number of
+  // constraints): the world sees the other kind and runs Bullet's pass; swapped back, it
+  // leaves the pass out again.
+  Rig rig(kSettings[0], true);
+  for (int k = 0; k < 10; ++k) rig.step();
+  btMultiBodyDynamicsWorld& bullet = rig.world.bullet();
+  btMultiBodyConstraint* point = bullet.getMultiBodyConstraint(0);
+  btMultiBodyJointLimitConstraint limit(&rig.model.leg(0).bullet(), 2, -10.0, 10.0);
+  limit.finalizeMultiDof();
+  bullet.removeMultiBodyConstraint(point);
+  bullet.addMultiBodyConstraint(&limit);
+  const std::int64_t skipped = rig.world.stepsWithoutKinematicsPass();
+  rig.world.step();
+  EXPECT_EQ(rig.world.stepsWithoutKinematicsPass(), skipped);
+  bullet.removeMultiBodyConstraint(&limit);
+  bullet.addMultiBodyConstraint(point);
+  rig.world.step();
+  EXPECT_EQ(rig.world.stepsWithoutKinematicsPass(), skipped + 1);
 }
 
 TEST(LinkKinematics, PointsJointPositionsAndTransformsAreBulletsToTheBit) {
