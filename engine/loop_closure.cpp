@@ -527,8 +527,7 @@ void LoopClosure::movePositions(const Eigen::VectorXd& dx) {
       X.setOrigin(X.getOrigin() + toBt(dp));
       b.setBaseWorldTransform(X);
     }
-    for (int l = 0; l < b.getNumLinks(); ++l) {
-      if (b.getLink(l).m_dofCount != 1) continue;
+    for (int l : body.dof_links) {
       // Bullet's dof index among the joint coordinates -> stacked index.
       const int dof = b.getLink(l).m_dofOffset;
       setJointPosition(b, l, b.getLink(l).m_jointPos[0] + dx(body.offset + 6 + dof - body.bt_first));
@@ -597,6 +596,32 @@ bool choleskyInverse(double* C, double* Minv, int s_dyn) {
 }
 
 }  // namespace
+
+template <class Fn>
+void LoopClosure::forEachColumnMoving(int k, int link, const Eigen::Vector3d& p, Fn&& fn) const {
+  const Body& body = bodies_[static_cast<std::size_t>(k)];
+  const BodyFrames& f = frames_[static_cast<std::size_t>(k)];
+  if (!body.fixed_base) {
+    // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
+    const Eigen::Vector3d r = p - f.c_base;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
+      fn(a, Eigen::Vector3d(e.cross(r)), &e);
+    }
+    for (int a = 0; a < 3; ++a) fn(3 + a, Eigen::Vector3d(Eigen::Vector3d::Unit(a)), nullptr);
+  }
+  if (link < 0) return;
+  const auto ulink = static_cast<std::size_t>(link);
+  for (int e = body.chain_begin[ulink]; e < body.chain_begin[ulink + 1]; ++e) {
+    const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
+    const auto ul = static_cast<std::size_t>(joint.link);
+    if (joint.revolute) {
+      fn(joint.col, Eigen::Vector3d(f.axis[ul].cross(p - f.pivot[ul])), &f.axis[ul]);
+    } else {
+      fn(joint.col, f.axis[ul], nullptr);
+    }
+  }
+}
 
 void LoopClosure::refreshExplicit(bool forward_kinematics, bool mass) {
   // The frames are about to be those of the current positions: the J, frames and link
@@ -671,30 +696,14 @@ void LoopClosure::refreshMasses() {
       const Eigen::Matrix3d& R = f.R[ul];
       const Eigen::Vector3d& c = f.c[ul];
       int n = 0;
-      auto add = [&](int col, const Eigen::Vector3d& v, const Eigen::Vector3d* omega) {
-        const auto un = static_cast<std::size_t>(n++);
-        f.mass_col[un] = col;
-        f.mass_v[un] = v;
-        f.mass_turns[un] = omega != nullptr;
-        if (omega) f.mass_w[un].noalias() = R.transpose() * *omega;
-      };
-      if (!body.fixed_base) {
-        const Eigen::Vector3d r = c - f.c_base;
-        for (int a = 0; a < 3; ++a) {
-          const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
-          add(a, e.cross(r), &e);
-        }
-        for (int a = 0; a < 3; ++a) add(3 + a, Eigen::Vector3d::Unit(a), nullptr);
-      }
-      for (int e = body.chain_begin[ul]; e < body.chain_begin[ul + 1]; ++e) {
-        const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
-        const auto uj = static_cast<std::size_t>(joint.link);
-        if (joint.revolute) {
-          add(joint.col, f.axis[uj].cross(c - f.pivot[uj]), &f.axis[uj]);
-        } else {
-          add(joint.col, f.axis[uj], nullptr);
-        }
-      }
+      forEachColumnMoving(static_cast<int>(k), l, c,
+                          [&](int col, const Eigen::Vector3d& v, const Eigen::Vector3d* omega) {
+                            const auto un = static_cast<std::size_t>(n++);
+                            f.mass_col[un] = col;
+                            f.mass_v[un] = v;
+                            f.mass_turns[un] = omega != nullptr;
+                            if (omega) f.mass_w[un].noalias() = R.transpose() * *omega;
+                          });
       const Eigen::Vector3d I = toEigen(b.getLink(l).m_inertiaLocal);
       const double m = b.getLink(l).m_mass;
       for (int p = 0; p < n; ++p) {
@@ -736,60 +745,22 @@ void LoopClosure::pointJacobian(int k, int link, const Eigen::Vector3d& p) const
     f.jv[static_cast<std::size_t>(j)].setZero();
     f.jw[static_cast<std::size_t>(j)].setZero();
   }
-  if (!body.fixed_base) {
-    // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
-    const Eigen::Vector3d r = p - f.c_base;
-    for (int a = 0; a < 3; ++a) {
-      const auto ua = static_cast<std::size_t>(a);
-      f.jw[ua](a) = 1.0;
-      f.jv[ua] = Eigen::Vector3d::Unit(a).cross(r);
-      f.jv[ua + 3](a) = 1.0;
-    }
-  }
-  if (link < 0) return;
-  const auto ulink = static_cast<std::size_t>(link);
-  for (int e = body.chain_begin[ulink]; e < body.chain_begin[ulink + 1]; ++e) {
-    const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
-    const auto col = static_cast<std::size_t>(joint.col);
-    const auto ul = static_cast<std::size_t>(joint.link);
-    if (joint.revolute) {
-      f.jw[col] = f.axis[ul];
-      f.jv[col] = f.axis[ul].cross(p - f.pivot[ul]);
-    } else {
-      f.jv[col] = f.axis[ul];
-    }
-  }
+  forEachColumnMoving(k, link, p, [&](int col, const Eigen::Vector3d& v, const Eigen::Vector3d* w) {
+    const auto uc = static_cast<std::size_t>(col);
+    f.jv[uc] = v;
+    if (w) f.jw[uc] = *w;
+  });
 }
 
 void LoopClosure::writePointColumns(int k, int link, const Eigen::Vector3d& p, double sign, int r0,
                                     Eigen::MatrixXd& J) const {
   // pointJacobian's translational columns written straight into J's three rows, only the
-  // columns that move the point (the floating base's six, the link's chain): the others
-  // stay the zeros J was sized with. Each entry as sign * v + 0.0 (as 0 + x: -0 becomes 0).
-  const Body& body = bodies_[static_cast<std::size_t>(k)];
-  const BodyFrames& f = frames_[static_cast<std::size_t>(k)];
-  auto put = [&](int col, const Eigen::Vector3d& v) {
-    for (int a = 0; a < 3; ++a) J(r0 + a, body.offset + col) = sign * v(a) + 0.0;
-  };
-  if (!body.fixed_base) {
-    // Base velocity [omega_W, v_W of the base COM]: v(p) = v + omega x (p - c).
-    const Eigen::Vector3d r = p - f.c_base;
-    for (int a = 0; a < 3; ++a) {
-      put(a, Eigen::Vector3d::Unit(a).cross(r));
-      put(3 + a, Eigen::Vector3d::Unit(a));
-    }
-  }
-  if (link < 0) return;
-  const auto ulink = static_cast<std::size_t>(link);
-  for (int e = body.chain_begin[ulink]; e < body.chain_begin[ulink + 1]; ++e) {
-    const ChainJoint& joint = body.chain[static_cast<std::size_t>(e)];
-    const auto ul = static_cast<std::size_t>(joint.link);
-    if (joint.revolute) {
-      put(joint.col, f.axis[ul].cross(p - f.pivot[ul]));
-    } else {
-      put(joint.col, f.axis[ul]);
-    }
-  }
+  // columns that move the point: the others stay the zeros J was sized with. Each entry
+  // as sign * v + 0.0 (as 0 + x: -0 becomes 0).
+  const int offset = bodies_[static_cast<std::size_t>(k)].offset;
+  forEachColumnMoving(k, link, p, [&](int col, const Eigen::Vector3d& v, const Eigen::Vector3d*) {
+    for (int a = 0; a < 3; ++a) J(r0 + a, offset + col) = sign * v(a) + 0.0;
+  });
 }
 
 void LoopClosure::explicitJacobianInto(Eigen::MatrixXd& J) const {

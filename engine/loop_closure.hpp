@@ -329,6 +329,13 @@ class LoopClosure {
   // Translational (jv) and angular (jw) velocity Jacobian columns of the world point p
   // fixed on `link` of body k, from the frames refreshExplicit read.
   void pointJacobian(int k, int link, const Eigen::Vector3d& p) const;
+  // Calls fn(col, v, w) for each column of body k that moves the world point p fixed on
+  // `link` (from the frames read): the floating base's six (the three turning ones, then
+  // the three sliding ones), then the joints of the link's chain from the link down; v the
+  // point's velocity per unit rate of the column, w its angular velocity (nullptr for a
+  // column that only slides). The one place the columns' kinematics are written out.
+  template <class Fn>
+  void forEachColumnMoving(int k, int link, const Eigen::Vector3d& p, Fn&& fn) const;
   // A point constraint's side between two bodies: sign times the point's translational
   // Jacobian on body k written into J's rows r0..r0+2 (only the columns that move it).
   void writePointColumns(int k, int link, const Eigen::Vector3d& p, double sign, int r0, Eigen::MatrixXd& J) const;

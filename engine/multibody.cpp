@@ -65,43 +65,19 @@ void MultiBody::setState(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) 
   refreshWorldTransforms();
 }
 
-namespace {
-
-// The chain walk of Bullet's forwardKinematics and updateCollisionObjectWorldTransforms
-// (the same arithmetic, so the same bits), compiled here: each link's world-to-link
-// rotation and its COM in world, from its parent's and the link's cached parent-to-link
-// rotation and offset (links are stored parents first).
-void walkChain(const btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
-               btAlignedObjectArray<btVector3>& local_origin) {
-  const int n = body.getNumLinks();
-  world_to_local.resize(n + 1);
-  local_origin.resize(n + 1);
-  world_to_local[0] = body.getWorldToBaseRot();
-  local_origin[0] = body.getBasePos();
-  for (int k = 0; k < n; ++k) {
-    const btMultibodyLink& L = body.getLink(k);
-    const int parent = L.m_parent;
-    world_to_local[k + 1] = L.m_cachedRotParentToThis * world_to_local[parent + 1];
-    local_origin[k + 1] = local_origin[parent + 1] + quatRotate(world_to_local[k + 1].inverse(), L.m_cachedRVector);
-  }
-}
-
-}  // namespace
-
 void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                             btAlignedObjectArray<btVector3>& local_origin) {
   // Bullet's collider pass and the link transforms forwardKinematics caches, from one walk
   // down the chain: each transform's rotation the inverse of world-to-link, its origin the
   // link's COM, set as Bullet sets them.
-  walkChain(body, world_to_local, local_origin);
+  refreshLinkTransforms(body, world_to_local, local_origin);
   if (btMultiBodyLinkCollider* col = body.getBaseCollider()) {
     const btTransform X(world_to_local[0].inverse(), local_origin[0]);
     col->setWorldTransform(X);
     col->setInterpolationWorldTransform(X);
   }
   for (int link = 0; link < body.getNumLinks(); ++link) {
-    btMultibodyLink& L = body.getLink(link);
-    L.m_cachedWorldTransform = btTransform(world_to_local[link + 1].inverse(), local_origin[link + 1]);
+    const btMultibodyLink& L = body.getLink(link);
     if (L.m_collider) {
       L.m_collider->setWorldTransform(L.m_cachedWorldTransform);
       L.m_collider->setInterpolationWorldTransform(L.m_cachedWorldTransform);
@@ -111,9 +87,22 @@ void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion
 
 void refreshLinkTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                            btAlignedObjectArray<btVector3>& local_origin) {
-  walkChain(body, world_to_local, local_origin);
-  for (int link = 0; link < body.getNumLinks(); ++link)
-    body.getLink(link).m_cachedWorldTransform = btTransform(world_to_local[link + 1].inverse(), local_origin[link + 1]);
+  // The chain walk of Bullet's forwardKinematics and updateCollisionObjectWorldTransforms
+  // (the same arithmetic, so the same bits): each link's world-to-link rotation and its
+  // COM in world, from its parent's and the link's cached parent-to-link rotation and
+  // offset (links are stored parents first).
+  const int n = body.getNumLinks();
+  world_to_local.resize(n + 1);
+  local_origin.resize(n + 1);
+  world_to_local[0] = body.getWorldToBaseRot();
+  local_origin[0] = body.getBasePos();
+  for (int k = 0; k < n; ++k) {
+    btMultibodyLink& L = body.getLink(k);
+    const int parent = L.m_parent;
+    world_to_local[k + 1] = L.m_cachedRotParentToThis * world_to_local[parent + 1];
+    local_origin[k + 1] = local_origin[parent + 1] + quatRotate(world_to_local[k + 1].inverse(), L.m_cachedRVector);
+    L.m_cachedWorldTransform = btTransform(world_to_local[k + 1].inverse(), local_origin[k + 1]);
+  }
 }
 
 btVector3 linkPointToWorld(const btMultiBody& body, int link, const btVector3& p) {

@@ -35,7 +35,8 @@ void refreshWorldTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion
 /// The links' cached world transforms only, as btMultiBody::forwardKinematics sets them
 /// (the same bits). Unlike it, this leaves alone the body's parent-to-link rotation
 /// matrices, which Bullet's articulated-body pass writes and its unit-impulse response
-/// (calcAccelerationDeltasMultiDof) reads.
+/// (calcAccelerationDeltasMultiDof) reads. `world_to_local` and `local_origin` are left
+/// holding the walk (entry 0 the base, link l at l + 1).
 void refreshLinkTransforms(btMultiBody& body, btAlignedObjectArray<btQuaternion>& world_to_local,
                            btAlignedObjectArray<btVector3>& local_origin);
 

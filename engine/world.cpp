@@ -91,10 +91,13 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
   std::int64_t passes_skipped = 0;     ///< World::stepsWithoutKinematicsPass
 
   void solveExternalForces(btContactSolverInfo& info) override {
-    if (!kinematics_on_demand || !transformsReadThroughLoopClosureOnly()) {
+    if (kinematics_on_demand && transformsReadThroughLoopClosureOnly()) {
+      externalForcesWithoutKinematics(info);
+    } else {
       btMultiBodyDynamicsWorld::solveExternalForces(info);
-      return;
     }
+  }
+  void externalForcesWithoutKinematics(btContactSolverInfo& info) {
     ++passes_skipped;
     clearMultiBodyConstraintForces();
     m_sortedConstraints.resize(m_constraints.size());
@@ -131,7 +134,7 @@ class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
         // building and constraint solver would find nothing to do. What its
         // solveInternalConstraints does to the multibodies is kept: the velocity changes
         // the solver accumulated (none) applied (no joint feedback to compute: checked).
-        solveExternalForces(info);
+        externalForcesWithoutKinematics(info);
         for (int i = 0; i < m_multiBodies.size(); ++i) m_multiBodies[i]->processDeltaVeeMultiDof2();
         return;
       }
