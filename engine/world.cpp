@@ -83,12 +83,49 @@ namespace {
 /// cleared, both constraint lists sorted by island for the island callback and the
 /// solver prepared (Bullet's solver reads them afterwards), then the articulated-body
 /// pass of every awake multibody. A body integrated by RK4 takes Bullet's own path.
+///
+/// Colliders on demand (the same switch, in a world without rigid bodies): Bullet's
+/// position integration (integrateMultiBodyTransforms) ends each body with a pass that
+/// sets its colliders' world transforms from the new positions. With no rigid body in the
+/// world nothing in the next step reads them: World's colliders have collision group 0
+/// and mask 0 and only join islands (by tag), and the broadphase update is skipped with
+/// the contact passes. The integration here is Bullet 3.24's loop without that pass; the
+/// loop closure's projection sets the colliders after moving the bodies, and
+/// MultiBody::refreshWorldTransforms sets them on request.
 class ClosedChainDynamicsWorld final : public btMultiBodyDynamicsWorld {
  public:
   using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
   std::function<void(double)> solve;  ///< the direct velocity solve, or empty: Bullet's solver
   bool kinematics_on_demand = false;  ///< World::setStepKinematicsOnDemand
   std::int64_t passes_skipped = 0;     ///< World::stepsWithoutKinematicsPass
+  std::int64_t collider_passes_skipped = 0;  ///< World::stepsWithoutColliderPass
+
+  void integrateTransforms(btScalar timeStep) override {
+    if (!kinematics_on_demand || m_nonStaticRigidBodies.size() > 0) {
+      btMultiBodyDynamicsWorld::integrateTransforms(timeStep);
+      return;
+    }
+    ++collider_passes_skipped;
+    btDiscreteDynamicsWorld::integrateTransforms(timeStep);  // the rigid bodies' (none)
+    for (int i = 0; i < m_multiBodies.size(); ++i) {
+      btMultiBody* body = m_multiBodies[i];
+      if (asleep(*body)) {
+        body->clearVelocities();
+        continue;
+      }
+      body->addSplitV();
+      if (!body->isPosUpdated()) {
+        body->stepPositionsMultiDof(timeStep);
+      } else {
+        // RK4 left the step's position change after the velocities (Bullet's layout).
+        btScalar* change = const_cast<btScalar*>(body->getVelocityVector()) + 6 + body->getNumDofs() +
+                           body->getNumDofs() * body->getNumDofs();
+        body->stepPositionsMultiDof(1, nullptr, change);
+        body->setPosUpdated(false);
+      }
+      body->substractSplitV();
+    }
+  }
 
   void solveExternalForces(btContactSolverInfo& info) override {
     if (kinematics_on_demand && transformsReadThroughLoopClosureOnly()) {
@@ -275,6 +312,8 @@ void World::addIslandCollider(btMultiBody* body, int link) {
 void World::setStepKinematicsOnDemand(bool on_demand) { parts_->world->kinematics_on_demand = on_demand; }
 
 std::int64_t World::stepsWithoutKinematicsPass() const { return parts_->world->passes_skipped; }
+
+std::int64_t World::stepsWithoutColliderPass() const { return parts_->world->collider_passes_skipped; }
 
 btMultiBodyConstraint* World::addConstraint(std::unique_ptr<btMultiBodyConstraint> constraint) {
   btMultiBodyConstraint* raw = constraint.get();

@@ -83,6 +83,11 @@ class World {
   /// would find nothing to solve. After such a step the cached transforms are those of
   /// the last refresh: read link poses through MultiBody (linkPose, comPose), which walk
   /// the chain, or refresh them first (MultiBody::refreshWorldTransforms).
+  /// In a world without rigid bodies the same switch also leaves out the pass that ends
+  /// Bullet's position integration and sets the colliders' world transforms (nothing in
+  /// the step reads them: World's colliders never touch anything). The loop closure's
+  /// projection sets them after it moves the bodies; otherwise they too are those of the
+  /// last refresh (MultiBody::refreshWorldTransforms sets both).
   void setStepKinematicsOnDemand(bool on_demand);
 
   /// Advances the world by exactly one step of dt.
@@ -92,6 +97,8 @@ class World {
   [[nodiscard]] std::int64_t stepCount() const { return steps_; }
   /// Steps that left Bullet's opening forward-kinematics pass out (kinematics on demand).
   [[nodiscard]] std::int64_t stepsWithoutKinematicsPass() const;
+  /// Steps whose position integration left the colliders' transforms alone.
+  [[nodiscard]] std::int64_t stepsWithoutColliderPass() const;
 
  private:
   struct BulletParts;

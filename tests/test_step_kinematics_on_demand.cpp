@@ -5,7 +5,8 @@
 // next step (the loop closure then refreshes the links' cached transforms and its frames
 // itself), and the pass is kept when another constraint in the world reads the
 // transforms. A serial arm's world (no constraint at all), which also leaves out Bullet's
-// empty constraint solver, steps to the bit as the full step.
+// empty constraint solver, steps to the bit as the full step. Without rigid bodies the
+// step also leaves the colliders' transforms to the projection (or to a refresh).
 
 #include "engine/multibody.hpp"
 #include "engine/stewart_model.hpp"
@@ -61,6 +62,29 @@ std::vector<double> stateOf(StewartModel& model) {
 
 bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The world and interpolation transforms of every collider of `b` (base and links).
+void addColliders(const btMultiBody& b, std::vector<double>& x) {
+  auto add = [&](const btTransform& t) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) x.push_back(t.getBasis()[r][c]);
+    for (int c = 0; c < 3; ++c) x.push_back(t.getOrigin()[c]);
+  };
+  auto addOne = [&](const btMultiBodyLinkCollider* col) {
+    if (!col) return;
+    add(col->getWorldTransform());
+    add(col->getInterpolationWorldTransform());
+  };
+  addOne(b.getBaseCollider());
+  for (int l = 0; l < b.getNumLinks(); ++l) addOne(b.getLink(l).m_collider);
+}
+
+std::vector<double> collidersOf(StewartModel& model) {
+  std::vector<double> x;
+  for (int i = 0; i < 6; ++i) addColliders(model.leg(i).bullet(), x);
+  addColliders(model.platform().bullet(), x);
+  return x;
 }
 
 struct Rig {
@@ -149,6 +173,33 @@ TEST(StepKinematicsOnDemand, TheStepsReallyLeaveBulletsPassOut) {
     }
     EXPECT_EQ(lazy.world.stepsWithoutKinematicsPass(), s.stroke_limits ? 0 : 50) << s.name;
     EXPECT_EQ(full.world.stepsWithoutKinematicsPass(), 0) << s.name;
+  }
+}
+
+TEST(StepKinematicsOnDemand, TheStepLeavesTheCollidersToTheProjection) {
+  // Bullet's position integration ends with a pass that sets the colliders' transforms;
+  // the lazy step leaves it out (the colliders keep the transforms they had before the
+  // step, where the full step's move) and the projection sets them: after it they are
+  // the full step's to the bit. Also with a stroke limit, whose constraint reads the
+  // links' cached transforms but not the colliders'.
+  for (const Setting& s : kSettings) {
+    Rig lazy(s, true), full(s, false);
+    for (int k = 0; k < 20; ++k) {
+      lazy.step();
+      full.step();
+    }
+    ASSERT_TRUE(sameBits(collidersOf(lazy.model), collidersOf(full.model))) << s.name;
+    const std::vector<double> before = collidersOf(lazy.model);
+    for (Rig* r : {&lazy, &full}) {
+      r->model.addLegForces(-2e4 * (r->model.legLengths() - r->L0));
+      r->world.step();
+    }
+    EXPECT_TRUE(sameBits(collidersOf(lazy.model), before)) << s.name;
+    EXPECT_FALSE(sameBits(collidersOf(full.model), before)) << s.name;
+    for (Rig* r : {&lazy, &full}) r->model.projectLoops(LoopProjection::kPositionsAndVelocities);
+    EXPECT_TRUE(sameBits(collidersOf(lazy.model), collidersOf(full.model))) << s.name;
+    EXPECT_EQ(lazy.world.stepsWithoutColliderPass(), 21) << s.name;
+    EXPECT_EQ(full.world.stepsWithoutColliderPass(), 0) << s.name;
   }
 }
 
@@ -243,7 +294,9 @@ TEST(StepKinematicsOnDemand, AConstraintFreeArmStepsToTheBitAsBulletsFullStep) {
   auto make = [&](bool on_demand) {
     Arm a;
     a.world = std::make_unique<World>(WorldConfig{});
-    a.body = std::make_unique<MultiBody>(buildMultiBody(urdf, *a.world));
+    BuildOptions bo;
+    bo.island_colliders = true;  // (colliders to leave alone; the step is the same without)
+    a.body = std::make_unique<MultiBody>(buildMultiBody(urdf, *a.world, bo));
     a.world->setStepKinematicsOnDemand(on_demand);
     a.body->setState(Eigen::Vector3d(0.3, -0.4, 0.5), Eigen::Vector3d(0.5, -0.2, 0.1));
     return a;
@@ -267,6 +320,18 @@ TEST(StepKinematicsOnDemand, AConstraintFreeArmStepsToTheBitAsBulletsFullStep) {
   }
   EXPECT_EQ(lazy.world->stepsWithoutKinematicsPass(), 1000);
   EXPECT_EQ(full.world->stepsWithoutKinematicsPass(), 0);
+  // The lazy world left the colliders where they were; MultiBody::refreshWorldTransforms
+  // sets them (and the cached transforms) to the full step's, bit for bit.
+  auto colliders = [](const Arm& a) {
+    std::vector<double> x;
+    addColliders(a.body->bullet(), x);
+    return x;
+  };
+  EXPECT_FALSE(sameBits(colliders(lazy), colliders(full)));
+  lazy.body->refreshWorldTransforms();
+  EXPECT_TRUE(sameBits(colliders(lazy), colliders(full)));
+  EXPECT_EQ(lazy.world->stepsWithoutColliderPass(), 1000);
+  EXPECT_EQ(full.world->stepsWithoutColliderPass(), 0);
 }
 
 }  // namespace
