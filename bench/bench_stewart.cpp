@@ -19,6 +19,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
 namespace {
 
 using namespace fbsim;
@@ -34,40 +36,69 @@ struct Setting {
   engine::SolverRowAlgebra rows = engine::SolverRowAlgebra::kBullet;
 };
 
-double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
-  engine::WorldConfig wc;
-  wc.solver = s.solver;
-  wc.solver_iterations = s.iterations;
-  wc.erp = s.erp;
-  wc.max_applied_impulse = s.max_impulse;
-  engine::World world(wc);
-  engine::StewartModelOptions mo;
-  mo.q_initial << 0.6, 0.4, 1.2, 0.4, 1.0, 2.0;
-  mo.enforce_leg_limits = false;
-  mo.loop_algebra = s.algebra;
-  mo.solver_rows = s.rows;
-  engine::StewartModel model(g, world, mo);
-  control::TcacParams p;
-  p.L_P1.setConstant(1e5);
-  p.L_P2.setConstant(1e5);
-  control::StewartAdaptiveController ctrl(p);
-  StewartVector6 qd;
-  qd << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0;
-  control::StewartKinematicsData kin;
-  StewartVector6 q_prev = mo.q_initial;
-  double loop = 0.0;
-  for (int k = 0; k < steps; ++k) {
-    const auto st = model.measureTask(&q_prev);
-    q_prev = st.q;
-    control::computeStewartLegJacobian(g, st.q, kin);
-    const auto Y = control::computeStewartGravityRegressor(g, st.q, kin, 9.81);
-    const auto& out = ctrl.computeOutput({world.time(), st.q, st.qdot, qd, kin.J_L_q, Y});
-    model.addLegForces(out.tau);
-    world.step();
-    ctrl.advance(wc.dt);
-    loop = std::max(loop, model.projectLoops(s.projection).position_error_before);
+// One scenario run: the world, the platform and TCAC, built at q(0) (ScenarioRun) and
+// stepped (ScenarioRun::runSteps, returning the largest loop error a Bullet step left).
+class ScenarioRun {
+ public:
+  ScenarioRun(const control::StewartGeometry& g, const Setting& s)
+      : g_(g), s_(s), world_(worldConfig(s)), model_(g, world_, modelOptions(s)), ctrl_(tcacParams()) {
+    qd_ << 0.3, 0.2, 0.6, 0.2, 0.5, 1.0;
+    q_prev_ = modelOptions(s).q_initial;
   }
-  return loop;
+
+  [[gnu::noinline]] double runSteps(int steps) {  // (not inlined: callgrind can toggle on it)
+    double loop = 0.0;
+    for (int k = 0; k < steps; ++k) {
+      const auto st = model_.measureTask(&q_prev_);
+      q_prev_ = st.q;
+      control::computeStewartLegJacobian(g_, st.q, kin_);
+      const auto Y = control::computeStewartGravityRegressor(g_, st.q, kin_, 9.81);
+      const auto& out = ctrl_.computeOutput({world_.time(), st.q, st.qdot, qd_, kin_.J_L_q, Y});
+      model_.addLegForces(out.tau);
+      world_.step();
+      ctrl_.advance(world_.config().dt);
+      loop = std::max(loop, model_.projectLoops(s_.projection).position_error_before);
+    }
+    return loop;
+  }
+
+ private:
+  static engine::WorldConfig worldConfig(const Setting& s) {
+    engine::WorldConfig wc;
+    wc.solver = s.solver;
+    wc.solver_iterations = s.iterations;
+    wc.erp = s.erp;
+    wc.max_applied_impulse = s.max_impulse;
+    return wc;
+  }
+  static engine::StewartModelOptions modelOptions(const Setting& s) {
+    engine::StewartModelOptions mo;
+    mo.q_initial << 0.6, 0.4, 1.2, 0.4, 1.0, 2.0;
+    mo.enforce_leg_limits = false;
+    mo.loop_algebra = s.algebra;
+    mo.solver_rows = s.rows;
+    return mo;
+  }
+  static control::TcacParams tcacParams() {
+    control::TcacParams p;
+    p.L_P1.setConstant(1e5);
+    p.L_P2.setConstant(1e5);
+    return p;
+  }
+
+  const control::StewartGeometry& g_;
+  Setting s_;
+  engine::World world_;
+  engine::StewartModel model_;
+  control::StewartAdaptiveController ctrl_;
+  StewartVector6 qd_;
+  StewartVector6 q_prev_;
+  control::StewartKinematicsData kin_;
+};
+
+double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
+  ScenarioRun run(g, s);
+  return run.runSteps(steps);
 }
 
 void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra,
@@ -89,6 +120,28 @@ void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra,
 }
 
 void BM_StewartScenarioStep(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kExplicit); }
+// The same steps with the world's construction outside the timing (BM_StewartScenarioStep
+// times building the world and the platform too, about 7 % of its time): the step's rate.
+void BM_StewartScenarioStepOnly(benchmark::State& state) {
+  const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
+  const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
+                  static_cast<double>(state.range(2)) / 10.0, 1e9, static_cast<engine::LoopProjection>(state.range(4)),
+                  engine::LoopAlgebra::kExplicit, engine::SolverRowAlgebra::kExplicit};  // (the scenario's rows)
+  constexpr int kSteps = 500;
+  double loop = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto run = std::make_unique<ScenarioRun>(g, s);
+    state.ResumeTiming();
+    loop = std::max(loop, run->runSteps(kSteps));
+    state.PauseTiming();
+    run.reset();
+    state.ResumeTiming();
+  }
+  state.SetItemsProcessed(state.iterations() * kSteps);
+  state.counters["loop_error_max"] = loop;
+  state.SetLabel(engine::toString(s.solver) + " projection=" + engine::toString(s.projection) + " (construction not timed)");
+}
 // The projection's algebra before issue 11 (J row by row, M^-1 J^T column by column through
 // Bullet's articulated-body algorithm), same arguments.
 void BM_StewartScenarioStepBulletRows(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kBulletRows); }
@@ -121,7 +174,15 @@ BENCHMARK(BM_StewartScenarioStep)
     ->Args({kSI, 5, 8, 1, 2})
     ->Args({kMLCP, 10, 8, 1, 2})
     ->Args({kDirect, 1, 8, 1, 0})
+    ->Args({kDirect, 1, 8, 1, 1})
     ->Args({kDirect, 1, 8, 1, 2})
+    ->Unit(benchmark::kMillisecond);
+// The default (direct) and Bullet's sequential impulses, positions (the issue's row) and
+// positions and velocities (the scenario's projection); max impulse 1e9.
+BENCHMARK(BM_StewartScenarioStepOnly)
+    ->Args({kDirect, 1, 8, 1, 1})
+    ->Args({kDirect, 1, 8, 1, 2})
+    ->Args({kSI, 5, 8, 1, 2})
     ->Unit(benchmark::kMillisecond);
 // The scenario's setting (5 iterations, erp 0.8, positions and velocities) and 10
 // iterations, with the projection's algebra before issue 11.

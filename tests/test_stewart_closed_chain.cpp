@@ -29,6 +29,15 @@ ChainSetting oldKinematicProjection() {
   return s;
 }
 
+// The scenario's alternative solver: Bullet's sequential impulses, 5 sweeps.
+ChainSetting sequentialImpulses() {
+  ChainSetting s = scenarioDefaultSetting();
+  s.name = "sequential impulses";
+  s.solver = engine::ConstraintSolverType::kSequentialImpulse;
+  s.iterations = 5;
+  return s;
+}
+
 const std::vector<std::string> kParameters{"platform_mass", "platform_Ixx", "platform_Izz", "lower_mass",
                                            "lower_Ixx",     "upper_mass",   "upper_Ixx"};
 
@@ -43,8 +52,18 @@ TEST(StewartClosedChain, DefaultsHoldThePlatformAtRestFor2s) {
     EXPECT_LT(d.position, 1e-7) << name;
     EXPECT_LT(d.rotation, 1e-7) << name;
   }
-  // The old projection (legs overwritten from the platform twist) lets it wander.
-  const auto d = measureStaticHold(stewartPreset("mathworks"), oldKinematicProjection(), 1e-3, 2.0);
+  // The same with Bullet's sequential impulses, which leave each step's loops open by
+  // the drift the projection removes.
+  const auto si = measureStaticHold(stewartPreset("mathworks"), sequentialImpulses(), 1e-3, 2.0);
+  EXPECT_LT(si.position, 1e-7);
+  EXPECT_LT(si.rotation, 1e-7);
+  // The old projection (legs overwritten from the platform twist) after those steps lets
+  // it wander. (After the direct solve, whose steps leave the loops closed at the
+  // velocity level, it holds too: 5e-9 rad.)
+  ChainSetting old = oldKinematicProjection();
+  old.solver = engine::ConstraintSolverType::kSequentialImpulse;
+  old.iterations = 5;
+  const auto d = measureStaticHold(stewartPreset("mathworks"), old, 1e-3, 2.0);
   EXPECT_GT(d.rotation, 1e-3);
 }
 

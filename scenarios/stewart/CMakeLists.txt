@@ -10,7 +10,10 @@ fbsim_add_failure_test(stewart_rejects_unknown_key "unknown key 'no_such_key'" $
 fbsim_add_failure_test(stewart_rejects_bad_preset "nonexistent" $<TARGET_FILE:stewart> --set geometry=nonexistent --out ${smoke}/bad_preset)
 fbsim_add_failure_test(stewart_rejects_unknown_gain_set "'nope' is not defined" $<TARGET_FILE:stewart> --gain-set nope --out ${smoke}/bad)
 fbsim_add_failure_test(stewart_stroke_limits_refuse_q0 "needs leg 2 of length 4.98.* outside its range" $<TARGET_FILE:stewart>
-                       --set leg_stroke_limits=true --out ${smoke}/bad_stroke)
+                       --set leg_stroke_limits=true --set solver=sequential_impulse --out ${smoke}/bad_stroke)
+fbsim_add_failure_test(stewart_stroke_limits_need_a_bullet_solver
+                       "'leg_stroke_limits' = true needs 'solver' sequential_impulse or mlcp_dantzig"
+                       $<TARGET_FILE:stewart> --set leg_stroke_limits=true --out ${smoke}/bad_stroke)
 fbsim_add_failure_test(stewart_rejects_unknown_fault "unknown fault 'gravity'" $<TARGET_FILE:stewart> --set fault=gravity --out ${smoke}/bad)
 fbsim_add_failure_test(stewart_rejects_bad_model_check "model_check.frequency" $<TARGET_FILE:stewart>
                        --set model_check.frequency=0 --out ${smoke}/bad)

@@ -174,6 +174,11 @@ void StewartScenarioConfig::validate() const {
   require(solver_iterations >= 1 && solver_iterations <= 10000, "solver_iterations", "be in [1, 10000]",
           solver_iterations);
   require(erp >= 0.0 && erp <= 1.0, "erp", "be in [0, 1]", erp);
+  if (leg_stroke_limits && solver == engine::ConstraintSolverType::kDirect)
+    throw ConfigError(
+        "config: 'leg_stroke_limits' = true needs 'solver' sequential_impulse or mlcp_dantzig (the direct solver "
+        "solves the platform joints' equality rows only, a stroke limit is unilateral): add --set "
+        "solver=sequential_impulse");
   requirePositiveFinite(max_applied_impulse, "max_applied_impulse");
   requirePositiveFinite(loop_error_limit, "loop_error_limit");
   requirePositiveFinite(divergence_limit, "divergence_limit");

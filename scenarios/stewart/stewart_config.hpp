@@ -175,12 +175,23 @@ struct StewartScenarioConfig {
   /// A wrong ingredient on purpose (tests only); "none" by default.
   StewartFault fault = StewartFault::kNone;
 
-  /// Bullet's constraint solver for the six loop closures. CHOSEN from the measurements
-  /// in docs/stewart.md (loop-closure error and speed per setting). "direct" (the 18 rows
-  /// solved exactly by one factorisation between Bullet's articulated-body pass and its
-  /// position integration, engine/world.hpp) is ~15 % faster and is an option, not the
-  /// default (docs/performance.md: its measured speed and agreement).
-  engine::ConstraintSolverType solver = engine::ConstraintSolverType::kSequentialImpulse;
+  /// The velocity-level solve of the six platform joints (18 bilateral rows) in each
+  /// step. CHOSEN "direct": the rows solved exactly by one factorisation between Bullet's
+  /// articulated-body pass and its position integration (engine/world.hpp,
+  /// LoopClosure::solveVelocities), J v+ = -erp phi / dt to rounding. Bullet's sequential
+  /// impulses ("sequential_impulse", the default before issue 11's seventh pass) stop
+  /// after solver_iterations sweeps short of that solution, and the motion depends on the
+  /// count: scaled/tcac's pose moves by 1.8e-6 relative between 5 sweeps and the direct
+  /// solve, by 2.3e-7 between 100 or 1000 sweeps (which agree with each other to 5e-13)
+  /// and the direct solve; that rest is the velocity projection's metric (the step
+  /// start's M after Bullet's solver, the projected point's after the direct solve, where
+  /// it is also the next solve's). The loop error a step leaves before the projection is
+  /// the same with both (8.7e-5 m in scaled/tcac, 3.3e-3 m in table1/tcac): it comes from
+  /// moving along the curved constraint for dt, not from the solver. The direct solve is
+  /// 1.5x faster (docs/performance.md, "Seventh pass"). It solves equalities only: with
+  /// leg_stroke_limits (unilateral) choose "sequential_impulse" or "mlcp_dantzig".
+  engine::ConstraintSolverType solver = engine::ConstraintSolverType::kDirect;
+  /// Bullet's solver sweeps (sequential_impulse, mlcp_dantzig); unused by "direct".
   int solver_iterations = 5;
   double erp = 0.8;
   double max_applied_impulse = 1e9;  ///< [N s]; Bullet's default 100 N s cannot hold 1.2 t
