@@ -15,7 +15,9 @@
 // (engine/loop_closure.hpp), in three variants measured in the same run: Bullet's
 // sequential impulses with the projection's algebra before issue 11 (row by row through
 // Bullet's articulated-body algorithm), the same solver with the explicit algebra, and the
-// "direct" solver (the 18 rows solved by one factorisation) with the explicit algebra.
+// "direct" solver (the 18 rows solved by one factorisation) with the explicit algebra (the
+// Stewart scenario's default since issue 11's seventh pass), and sequential impulses on
+// the explicit rows (its default before).
 // The floor, in the same rounds: the same seven multibodies with the loops left open (no
 // constraint, no projection) under the same leg forces, Bullet's whole step and its
 // articulated-body pass alone (runBulletOpen).

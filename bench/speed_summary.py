@@ -84,7 +84,7 @@ def main():
     load_before = os.getloadavg()[0]
 
     mj = best(rounds, lambda: mujoco(build))
-    st = best(rounds, lambda: gbench(build, "bench_stewart", r"BM_StewartScenarioStep/0/5/8/1/[12]$|BM_StewartScenarioStep/2/1/8/1/2$|BM_StewartScenarioStepExplicitRows/0/5/8/1/[12]$"))
+    st = best(rounds, lambda: gbench(build, "bench_stewart", r"BM_StewartScenarioStep/2/1/8/1/[12]$|BM_StewartScenarioStepOnly/2/1/8/1/1$|BM_StewartScenarioStepExplicitRows/0/5/8/1/1$"))
     sc = best(rounds, lambda: stewart_scenario(build))
     a2 = best(rounds, lambda: gbench(build, "bench_arm2", "BM_Arm2Scenario/|BM_Arm2BareBulletStep"))
     a3 = best(rounds, lambda: gbench(build, "bench_arm3", "BM_Arm3Scenario|BM_Arm3BareBulletStep"))
@@ -97,34 +97,37 @@ def main():
     def mj_row(prefix):
         return next((v for n, v in mj.items() if n.startswith(prefix)), None)
     mj_rate = mj_row("MuJoCo")
-    bullet_default = mj_row("Bullet SI, explicit rows")  # the scenario's default since the fourth pass
+    bullet_default = mj_row("Bullet direct + projection")  # the scenario's default since the seventh pass
+    bullet_si = mj_row("Bullet SI, explicit rows")  # the default from the fourth to the seventh pass
     bullet_rows = mj_row("Bullet SI + projection, explicit")  # Bullet's own rows
-    bullet_direct = mj_row("Bullet direct + projection")
     bullet_open = mj_row("Bullet step, loops open")
-    bench_scen = st["BM_StewartScenarioStepExplicitRows/0/5/8/1/2"]
-    bench_issue = st["BM_StewartScenarioStepExplicitRows/0/5/8/1/1"]
+    bench_scen = st["BM_StewartScenarioStep/2/1/8/1/2"]
+    bench_issue = st["BM_StewartScenarioStep/2/1/8/1/1"]
+    bench_only = st["BM_StewartScenarioStepOnly/2/1/8/1/1"]
+    bench_si = st["BM_StewartScenarioStepExplicitRows/0/5/8/1/1"]
     a2_loop, a2_bare = a2["BM_Arm2Scenario"], a2["BM_Arm2BareBulletStep"]
     a3_bare = a3["BM_Arm3BareBulletStep"]
 
     rows = [
-        ("Stewart: Bullet (SI, explicit rows + projection: the default) vs MuJoCo 2.2, same model (`bench_mujoco_stewart 2000`)",
+        ("Stewart: Bullet (direct solve + projection: the default) vs MuJoCo 2.2, same model (`bench_mujoco_stewart 2000`)",
          k(bullet_default), "MuJoCo " + k(mj_rate), "%.3f" % (bullet_default / mj_rate), ">= 1"),
+        ("Stewart: Bullet SI (5 it.) on the explicit rows + projection vs MuJoCo (same run)",
+         k(bullet_si), "MuJoCo " + k(mj_rate), "%.3f" % (bullet_si / mj_rate), ">= 1"),
         ("Stewart: Bullet SI with Bullet's own rows + projection vs MuJoCo (same run)",
          k(bullet_rows), "MuJoCo " + k(mj_rate), "%.3f" % (bullet_rows / mj_rate), ">= 1"),
-        ("Stewart: Bullet direct solver + projection vs MuJoCo (same run)",
-         k(bullet_direct), "MuJoCo " + k(mj_rate), "%.3f" % (bullet_direct / mj_rate), ">= 1"),
     ]
     if bullet_open:
         rows.append(("Stewart: Bullet's step with the loops open (the floor, same run)", k(bullet_open),
                      "MuJoCo " + k(mj_rate), "%.3f" % (bullet_open / mj_rate), "(reference)"))
     rows += [
-        ("Stewart: step + TCAC + projection (`bench_stewart BM_StewartScenarioStepExplicitRows/0/5/8/1/1`)",
+        ("Stewart: step + TCAC + projection, the default solver (`bench_stewart BM_StewartScenarioStep/2/1/8/1/1`)",
          k(bench_issue), "MuJoCo " + k(mj_rate), "%.3f" % (bench_issue / mj_rate), ">= 1 (87 k)"),
-        ("Stewart: the same with Bullet's rows (`BM_StewartScenarioStep/0/5/8/1/1`)",
-         k(st["BM_StewartScenarioStep/0/5/8/1/1"]), "MuJoCo " + k(mj_rate),
-         "%.3f" % (st["BM_StewartScenarioStep/0/5/8/1/1"] / mj_rate), ">= 1 (87 k)"),
+        ("Stewart: the same, the world's construction not timed (`BM_StewartScenarioStepOnly/2/1/8/1/1`)",
+         k(bench_only), "MuJoCo " + k(mj_rate), "%.3f" % (bench_only / mj_rate), ">= 1 (87 k)"),
+        ("Stewart: the same with SI on the explicit rows (`BM_StewartScenarioStepExplicitRows/0/5/8/1/1`)",
+         k(bench_si), "MuJoCo " + k(mj_rate), "%.3f" % (bench_si / mj_rate), ">= 1 (87 k)"),
         ("Stewart: the scenario as run, scaled/tcac (`stewart --out DIR`, timing.json)",
-         k(sc["scaled/tcac"]), "bench `ExplicitRows/0/5/8/1/2` " + k(bench_scen),
+         k(sc["scaled/tcac"]), "bench `Step/2/1/8/1/2` " + k(bench_scen),
          "%.3f" % (sc["scaled/tcac"] / bench_scen), ">= 0.9"),
         ("2-link arm: scenario loop (`bench_arm2 BM_Arm2Scenario`)", k(a2_loop), "bare step " + k(a2_bare),
          "%.3f" % (a2_loop / a2_bare), ">= 520 k; >= 0.9 of the bare step"),

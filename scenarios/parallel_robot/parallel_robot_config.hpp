@@ -38,7 +38,10 @@ struct ParallelRobotConfig {
   double gravity = 9.81;
 
   /// Bullet's solver for the cut-joint constraints: CHOSEN as the stewart scenario's
-  /// measured defaults (docs/stewart.md: loop error and speed per setting).
+  /// measured defaults (docs/stewart.md: loop error and speed per setting) until its
+  /// switch to the direct solve (issue 11's seventh pass); "direct" is available here too
+  /// (docs/performance.md) and not made the default: the SDF mechanisms' outputs and
+  /// their documented figures stay those of sequential impulses.
   engine::ConstraintSolverType solver = engine::ConstraintSolverType::kSequentialImpulse;
   int solver_iterations = 5;
   double erp = 0.8;
