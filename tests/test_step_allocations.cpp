@@ -108,7 +108,9 @@ TEST(StepAllocations, StewartStepProjectionAndCsvRowsAllocateNothing) {
                                    SolverRowAlgebra::kExplicit},
                            Setting{"sequential impulse, Bullet's rows", ConstraintSolverType::kSequentialImpulse,
                                    SolverRowAlgebra::kBullet},
-                           Setting{"direct", ConstraintSolverType::kDirect, SolverRowAlgebra::kBullet}}) {
+                           Setting{"direct", ConstraintSolverType::kDirect, SolverRowAlgebra::kBullet},
+                           Setting{"direct, explicit rows (the scenario's default)", ConstraintSolverType::kDirect,
+                                   SolverRowAlgebra::kExplicit}}) {
     WorldConfig wc;
     wc.solver = s.solver;
     wc.solver_iterations = 5;
