@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Draws a sweep's figures (PNG) from its results.csv and sweep.json.
 
-    /usr/bin/python3 scripts/plot_sweep.py OUTPUT_DIR [--figures DIR]
+    /usr/bin/python3 scripts/plot_sweep.py OUTPUT_DIR [--figures DIR] [--quiet]
 
 OUTPUT_DIR is a sweep's output folder (scenarios/sweep, docs/sweeps.md). The metrics drawn
 are sweep.json's "plot" list, or every metric column. Metrics are grouped by the part of
@@ -62,6 +62,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
     ap.add_argument("--figures")
+    ap.add_argument("--quiet", action="store_true", help="no summary line (the sweep binary prints its own)")
     a = ap.parse_args()
     with open(os.path.join(a.out, "sweep.json")) as f:
         info = json.load(f)
@@ -159,7 +160,8 @@ def main():
         fig.savefig(os.path.join(fig_dir, f"{group}.png"), dpi=90)
         plt.close(fig)
         drawn += 1
-    print(f"plot_sweep: {drawn} figures in {fig_dir}")
+    if not a.quiet:
+        print(f"plot_sweep: {drawn} figures in {fig_dir}")
 
 
 if __name__ == "__main__":

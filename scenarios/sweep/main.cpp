@@ -84,7 +84,8 @@ bool drawSweepFigures(const std::filesystem::path& dir) {
     const std::filesystem::path python = "/usr/bin/python3";
     const std::filesystem::path script = std::filesystem::path(FBSIM_SCRIPTS_DIR) / "plot_sweep.py";
     if (!std::filesystem::exists(python)) throw std::runtime_error(python.string() + " not found (install python3-matplotlib)");
-    const std::string cmd = "'" + python.string() + "' '" + script.string() + "' '" + dir.string() + "'";
+    // --quiet: the figures are drawn in the staging folder; the final one is named after the commit.
+    const std::string cmd = "'" + python.string() + "' '" + script.string() + "' '" + dir.string() + "' --quiet";
     const int rc = std::system(cmd.c_str());
     sc::throwIfInterrupted();
     if (rc != 0) throw std::runtime_error("plot script failed (status " + std::to_string(rc) + ")");
@@ -148,7 +149,10 @@ int runCoordinator(const Options& o, const sw::PreparedSweep& sweep, sc::StagedD
   const bool figures_ok = !o.plots || drawSweepFigures(staged.path());
   staged.commit();
   journal.remove();
-  if (!o.quiet) report(sweep, journal, staged.destination(), timing);
+  if (!o.quiet) {
+    report(sweep, journal, staged.destination(), timing);
+    if (o.plots && figures_ok) std::printf("sweep: figures in %s\n", (staged.destination() / "figures").string().c_str());
+  }
   return figures_ok ? sc::kExitSuccess : sc::kExitFiguresFailed;
 }
 
