@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
        Closure::kPositionsAndVelocities},
       {"MLCP, erp 0.8, pos+vel (mass metric)", ConstraintSolverType::kMlcpDantzig, 10, 0.8,
        Closure::kPositionsAndVelocities},
+      {"direct, erp 0.8, pos+vel (mass metric, default)", ConstraintSolverType::kDirect, 1, 0.8,
+       Closure::kPositionsAndVelocities},
   };
   const double t_end = argc > 2 ? std::atof(argv[2]) : 1.0;
   const double amplitude = argc > 3 ? std::atof(argv[3]) : 2000.0;
@@ -50,7 +52,7 @@ int main(int argc, char** argv) {
               "        observed order, and the Richardson-extrapolated error (1 ms, 0.5 ms) [m or rad];\n"
               "  (c) = largest |E - E0 - W| [J] at dt 1 ms: unforced fall (0.3 s) and forced tumble, and the\n"
               "        Richardson-extrapolated forced balance\n");
-  std::printf("%-46s | %8s %8s | %8s | %8s %8s %8s %5s %8s | %8s %8s %8s\n", "setting", "hold m", "hold rad", "(a)",
+  std::printf("%-48s | %8s %8s | %8s | %8s %8s %8s %5s %8s | %8s %8s %8s\n", "setting", "hold m", "hold rad", "(a)",
               "(b) dt", "dt/2", "dt/4", "order", "(b) R", "(c) free", "(c) frc", "(c) R");
   for (const auto& s : settings) {
     const auto d = testing::measureStaticHold(g, s, 1e-3, 2.0);
@@ -65,7 +67,7 @@ int main(int argc, char** argv) {
     const auto c0 = testing::checkEnergy(g, g, s, 1e-3, 0.3, 0.0, true, qdot0);
     const auto c1 = testing::checkEnergy(g, g, s, 1e-3, t_end, amplitude);
     const auto c2 = testing::checkEnergy(g, g, s, 0.5e-3, t_end, amplitude);
-    std::printf("%-46s | %8.1e %8.1e | %8.1e | %8.2e %8.2e %8.2e %5.2f %8.1e | %8.2e %8.2e %8.1e\n", s.name.c_str(),
+    std::printf("%-48s | %8.1e %8.1e | %8.1e | %8.2e %8.2e %8.2e %5.2f %8.1e | %8.2e %8.2e %8.1e\n", s.name.c_str(),
                 d.position, d.rotation, a.worst_relative, e[0], e[1], e[2], std::log2(e[1] / e[2]), bR, c0.worst_balance,
                 c1.worst_balance, testing::richardsonEnergyBalance(c1, c2));
     std::fflush(stdout);
