@@ -109,6 +109,7 @@ struct Rates {
   double steps_per_second = 0.0;
   double loop_error = 0.0;         // MuJoCo: after the step; Bullet: after the projection
   double loop_error_before = 0.0;  // Bullet: what its step left
+  double newton_iterations = 0.0;  // Bullet: the projection's position iterations a step (mean)
   Eigen::Vector3d platform_end = Eigen::Vector3d::Zero();
 };
 
@@ -204,7 +205,9 @@ Rates runBullet(const control::StewartGeometry& g, const StewartVector6& L0, con
     const engine::LoopProjectionReport rep = model.projectLoops(engine::LoopProjection::kPositionsAndVelocities);
     r.loop_error = std::max(r.loop_error, rep.position_error_after);
     r.loop_error_before = std::max(r.loop_error_before, rep.position_error_before);
+    r.newton_iterations += rep.iterations;
   }
+  r.newton_iterations /= steps;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.steps_per_second = steps / s;
   const Eigen::Isometry3d X = model.platform().linkPose(-1);
@@ -298,9 +301,9 @@ int main(int argc, char** argv) {
     for (int v = 0; v < kNumVariants; ++v) {
       const Rates& bt = bt_best[v];
       std::printf("  %-46s %9.0f steps/s, ratio to MuJoCo %.3f, loop error %.3g m after projection (%.3g m left by "
-                  "the step)\n",
+                  "the step, %.2f Newton iterations a step)\n",
                   kVariants[v].name, bt.steps_per_second, bt.steps_per_second / mj_best.steps_per_second, bt.loop_error,
-                  bt.loop_error_before);
+                  bt.loop_error_before, bt.newton_iterations);
     }
     std::printf("  %-46s %9.0f steps/s, ratio to MuJoCo %.3f (MuJoCo / this %.3f)\n",
                 "Bullet step, loops open (no constraints/proj.)", open_step_best,
