@@ -101,12 +101,17 @@ double runOnce(const control::StewartGeometry& g, const Setting& s, int steps) {
   return run.runSteps(steps);
 }
 
+// The setting a benchmark's arguments name (the list above BENCHMARK(BM_StewartScenarioStep)).
+Setting settingOf(const benchmark::State& state, engine::LoopAlgebra algebra, engine::SolverRowAlgebra rows) {
+  return Setting{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
+                 static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9),
+                 static_cast<engine::LoopProjection>(state.range(4)), algebra, rows};
+}
+
 void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra,
                      engine::SolverRowAlgebra rows = engine::SolverRowAlgebra::kBullet) {
   const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
-  const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
-                  static_cast<double>(state.range(2)) / 10.0, static_cast<double>(state.range(3) == 0 ? 100.0 : 1e9),
-                  static_cast<engine::LoopProjection>(state.range(4)), algebra, rows};
+  const Setting s = settingOf(state, algebra, rows);
   constexpr int kSteps = 500;
   double loop = 0.0;
   for (auto _ : state) loop = std::max(loop, runOnce(g, s, kSteps));
@@ -121,12 +126,10 @@ void runScenarioStep(benchmark::State& state, engine::LoopAlgebra algebra,
 
 void BM_StewartScenarioStep(benchmark::State& state) { runScenarioStep(state, engine::LoopAlgebra::kExplicit); }
 // The same steps with the world's construction outside the timing (BM_StewartScenarioStep
-// times building the world and the platform too, about 7 % of its time): the step's rate.
+// times building the world and the platform too, 3-4 % of its time): the step's rate.
 void BM_StewartScenarioStepOnly(benchmark::State& state) {
   const auto g = control::loadStewartGeometry(control::stewartPresetPath(FBSIM_ASSETS_DIR, "mathworks"));
-  const Setting s{static_cast<engine::ConstraintSolverType>(state.range(0)), static_cast<int>(state.range(1)),
-                  static_cast<double>(state.range(2)) / 10.0, 1e9, static_cast<engine::LoopProjection>(state.range(4)),
-                  engine::LoopAlgebra::kExplicit, engine::SolverRowAlgebra::kExplicit};  // (the scenario's rows)
+  const Setting s = settingOf(state, engine::LoopAlgebra::kExplicit, engine::SolverRowAlgebra::kExplicit);  // (the scenario's rows)
   constexpr int kSteps = 500;
   double loop = 0.0;
   for (auto _ : state) {

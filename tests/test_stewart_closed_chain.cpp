@@ -60,9 +60,9 @@ TEST(StewartClosedChain, DefaultsHoldThePlatformAtRestFor2s) {
   // The old projection (legs overwritten from the platform twist) after those steps lets
   // it wander. (After the direct solve, whose steps leave the loops closed at the
   // velocity level, it holds too: 5e-9 rad.)
-  ChainSetting old = oldKinematicProjection();
-  old.solver = engine::ConstraintSolverType::kSequentialImpulse;
-  old.iterations = 5;
+  ChainSetting old = sequentialImpulses();
+  old.name = "legs kinematic, sequential impulses";
+  old.closure = Closure::kLegsKinematic;
   const auto d = measureStaticHold(stewartPreset("mathworks"), old, 1e-3, 2.0);
   EXPECT_GT(d.rotation, 1e-3);
 }
